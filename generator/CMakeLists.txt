@@ -1,0 +1,19 @@
+add_library(masonry_generator
+  src/domain.cpp
+  src/height_field.cpp
+  src/form_diagram.cpp
+  src/reciprocal.cpp
+  src/loads.cpp
+  src/vertical.cpp
+  src/best_fit.cpp
+  src/metrics.cpp
+  src/hausdorff_cgal.cpp
+  src/scene.cpp
+  src/output.cpp
+)
+add_library(masonry::generator ALIAS masonry_generator)
+target_include_directories(masonry_generator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE src)
+target_link_libraries(masonry_generator
+  PUBLIC Eigen3::Eigen
+  PRIVATE SuiteSparse::CHOLMOD CGAL::CGAL assimp::assimp nlohmann_json::nlohmann_json muparser::muparser stb)
+masonry_set_warnings(masonry_generator)

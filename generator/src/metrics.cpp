@@ -1,0 +1,74 @@
+#include "masonry/generator/metrics.h"
+
+#include <cmath>
+
+namespace masonry::gen {
+
+double max_relative_residual(const Eigen::MatrixX2d& V, const Eigen::VectorXd& z, const Eigen::VectorXd& w,
+                             const Eigen::VectorXd& loads, const TnaTopology& topo) {
+  const int n = topo.num_vertices;
+  Eigen::MatrixX3d R = Eigen::MatrixX3d::Zero(n, 3);
+  for (size_t e = 0; e < topo.edges.size(); ++e) {
+    const auto [i, j] = topo.edges[e];
+    const Eigen::Vector3d d(V(j, 0) - V(i, 0), V(j, 1) - V(i, 1), z[j] - z[i]);
+    R.row(i) += w[e] * d.transpose();
+    R.row(j) -= w[e] * d.transpose();
+  }
+  double mean_load = 0.0;
+  for (int v : topo.unsupported) mean_load += std::abs(loads[v]);
+  mean_load = topo.unsupported.empty() ? 1.0 : mean_load / topo.unsupported.size();
+  double err = 0.0;
+  for (int v : topo.unsupported) {
+    const Eigen::Vector3d r = R.row(v).transpose() - Eigen::Vector3d(0, 0, -loads[v]);
+    const double ref = std::abs(loads[v]) > 0 ? std::abs(loads[v]) : mean_load;
+    err = std::max(err, r.norm() / std::max(ref, 1e-300));
+  }
+  return err;
+}
+
+Eigen::MatrixX3i triangulate_faces(const FormDiagram& form, const Eigen::MatrixX2d& V) {
+  std::vector<Eigen::Vector3i> tris;
+  auto cross = [&](int a, int b, int c) {
+    const Eigen::Vector2d u = V.row(b) - V.row(a), v = V.row(c) - V.row(a);
+    return u.x() * v.y() - u.y() * v.x();
+  };
+  for (size_t f = 0; f < form.faces.size(); ++f) {
+    if (!form.face_loaded[f]) continue;
+    std::vector<int> poly = form.faces[f];
+    // ear clipping (faces are counter-clockwise simple polygons)
+    int guard = 0;
+    while (poly.size() > 3 && guard++ < 10000) {
+      const size_t k = poly.size();
+      bool clipped = false;
+      for (size_t i = 0; i < k && !clipped; ++i) {
+        const int a = poly[(i + k - 1) % k], b = poly[i], c = poly[(i + 1) % k];
+        if (cross(a, b, c) <= 0) continue;
+        bool empty = true;
+        for (int q : poly) {
+          if (q == a || q == b || q == c) continue;
+          if (cross(a, b, q) >= 0 && cross(b, c, q) >= 0 && cross(c, a, q) >= 0) {
+            empty = false;
+            break;
+          }
+        }
+        if (!empty) continue;
+        tris.emplace_back(a, b, c);
+        poly.erase(poly.begin() + static_cast<long>(i));
+        clipped = true;
+      }
+      if (!clipped) break;  // numerically degenerate: fan the rest
+    }
+    for (size_t i = 1; i + 1 < poly.size(); ++i) tris.emplace_back(poly[0], poly[i], poly[i + 1]);
+  }
+  Eigen::MatrixX3i T(static_cast<Eigen::Index>(tris.size()), 3);
+  for (size_t i = 0; i < tris.size(); ++i) T.row(static_cast<Eigen::Index>(i)) = tris[i].transpose();
+  return T;
+}
+
+double bounding_box_diagonal(const Eigen::MatrixX2d& V, const Eigen::VectorXd& z) {
+  if (V.rows() == 0) return 0.0;
+  const Eigen::Vector2d lo = V.colwise().minCoeff(), hi = V.colwise().maxCoeff();
+  return std::sqrt((hi - lo).squaredNorm() + std::pow(z.maxCoeff() - z.minCoeff(), 2));
+}
+
+}  // namespace masonry::gen

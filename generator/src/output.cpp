@@ -1,0 +1,235 @@
+#include "masonry/generator/output.h"
+
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "masonry/generator/errors.h"
+
+namespace masonry::gen {
+namespace {
+
+std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+std::string px(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.2f", v);
+  return buf;
+}
+
+// Colour of t in [0, 1]: dark blue -> cyan -> yellow -> dark red (log force scale).
+std::string colour(double t) {
+  static const double stops[5][3] = {{0.19, 0.21, 0.58}, {0.17, 0.64, 0.85}, {0.67, 0.85, 0.35},
+                                     {0.99, 0.68, 0.18}, {0.65, 0.0, 0.15}};
+  t = std::clamp(t, 0.0, 1.0) * 4.0;
+  const int k = std::min(3, static_cast<int>(t));
+  const double f = t - k;
+  char buf[16];
+  int c[3];
+  for (int i = 0; i < 3; ++i) c[i] = static_cast<int>(255 * ((1 - f) * stops[k][i] + f * stops[k + 1][i]));
+  std::snprintf(buf, sizeof buf, "#%02x%02x%02x", c[0], c[1], c[2]);
+  return buf;
+}
+
+struct Frame {  // world -> SVG pixels (y down)
+  Eigen::Vector2d lo, hi;
+  double scale = 1, margin = 30, width = 800, height = 800;
+  explicit Frame(const Eigen::MatrixX2d& P) {
+    lo = P.colwise().minCoeff();
+    hi = P.colwise().maxCoeff();
+    const Eigen::Vector2d ext = (hi - lo).cwiseMax(1e-12);
+    scale = 700.0 / ext.maxCoeff();
+    width = ext.x() * scale + 2 * margin;
+    height = ext.y() * scale + 2 * margin + 60;  // legend strip
+  }
+  double x(double wx) const { return margin + (wx - lo.x()) * scale; }
+  double y(double wy) const { return margin + (hi.y() - wy) * scale; }
+};
+
+std::string svg_header(const Frame& fr, const std::string& title) {
+  std::ostringstream s;
+  s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << px(fr.width) << "\" height=\"" << px(fr.height)
+    << "\" viewBox=\"0 0 " << px(fr.width) << " " << px(fr.height) << "\">\n"
+    << "<title>" << title << "</title>\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  return s.str();
+}
+
+std::string legend(const Frame& fr, double fmin, double fmax, const std::string& what) {
+  std::ostringstream s;
+  const double y0 = fr.height - 45, x0 = fr.margin, w = std::min(300.0, fr.width - 2 * fr.margin);
+  s << "<defs><linearGradient id=\"force\">";
+  for (int i = 0; i <= 8; ++i) s << "<stop offset=\"" << px(i / 8.0) << "\" stop-color=\"" << colour(i / 8.0) << "\"/>";
+  s << "</linearGradient></defs>\n";
+  s << "<rect x=\"" << px(x0) << "\" y=\"" << px(y0) << "\" width=\"" << px(w)
+    << "\" height=\"12\" fill=\"url(#force)\" stroke=\"black\" stroke-width=\"0.5\"/>\n";
+  char lo[32], hi[32];
+  std::snprintf(lo, sizeof lo, "%.3g", fmin);
+  std::snprintf(hi, sizeof hi, "%.3g", fmax);
+  s << "<text x=\"" << px(x0) << "\" y=\"" << px(y0 + 26) << "\" font-size=\"11\" font-family=\"sans-serif\">" << lo
+    << "</text>\n<text x=\"" << px(x0 + w) << "\" y=\"" << px(y0 + 26)
+    << "\" font-size=\"11\" font-family=\"sans-serif\" text-anchor=\"end\">" << hi << "</text>\n"
+    << "<text x=\"" << px(x0 + w / 2) << "\" y=\"" << px(y0 + 26)
+    << "\" font-size=\"11\" font-family=\"sans-serif\" text-anchor=\"middle\">" << what << " (log scale)</text>\n";
+  return s.str();
+}
+
+Eigen::VectorXd horizontal_forces(const TnaTopology& topo, const ThrustNetwork& net) {
+  Eigen::VectorXd f(static_cast<Eigen::Index>(topo.edges.size()));
+  for (size_t e = 0; e < topo.edges.size(); ++e)
+    f[e] = std::abs(net.w[e]) * (net.form.row(topo.edges[e][1]) - net.form.row(topo.edges[e][0])).norm();
+  return f;
+}
+
+double log_t(double f, double fmin, double fmax) {
+  if (!(fmax > fmin) || f <= 0) return 0.5;
+  return (std::log(f) - std::log(fmin)) / (std::log(fmax) - std::log(fmin));
+}
+
+std::string edge_lines(const Eigen::MatrixX2d& P, const std::vector<std::array<int, 2>>& ab,
+                       const Eigen::VectorXd& force, const Frame& fr, const std::vector<char>* dashed) {
+  double fmin = INFINITY, fmax = 0;
+  for (Eigen::Index e = 0; e < force.size(); ++e)
+    if (force[e] > 0) fmin = std::min(fmin, force[e]), fmax = std::max(fmax, force[e]);
+  std::ostringstream s;
+  for (size_t e = 0; e < ab.size(); ++e) {
+    const double t = log_t(force[e], fmin, fmax);
+    s << "<line x1=\"" << px(fr.x(P(ab[e][0], 0))) << "\" y1=\"" << px(fr.y(P(ab[e][0], 1))) << "\" x2=\""
+      << px(fr.x(P(ab[e][1], 0))) << "\" y2=\"" << px(fr.y(P(ab[e][1], 1))) << "\" stroke=\"" << colour(t)
+      << "\" stroke-width=\"" << px(0.6 + 2.6 * t) << "\"";
+    if (dashed && (*dashed)[e]) s << " stroke-dasharray=\"5,3\"";
+    s << "/>\n";
+  }
+  return s.str();
+}
+
+}  // namespace
+
+std::string thrust_obj(const FormDiagram& form, const ThrustNetwork& net) {
+  std::ostringstream s;
+  s << "# masonry thrust network S: " << net.form.rows() << " vertices\n";
+  for (Eigen::Index i = 0; i < net.form.rows(); ++i)
+    s << "v " << num(net.form(i, 0)) << " " << num(net.form(i, 1)) << " " << num(net.z[i]) << "\n";
+  for (size_t f = 0; f < form.faces.size(); ++f) {
+    if (!form.face_loaded[f]) continue;
+    s << "f";
+    for (int v : form.faces[f]) s << " " << v + 1;
+    s << "\n";
+  }
+  return s.str();
+}
+
+std::string diagrams_json(const FormDiagram& form, const TnaTopology& topo, const ThrustNetwork& net) {
+  using Json = nlohmann::ordered_json;
+  Json j;
+  j["format"] = "masonry-diagrams/1";
+  Json verts = Json::array(), edges = Json::array(), dverts = Json::array(), dedges = Json::array();
+  for (Eigen::Index i = 0; i < net.form.rows(); ++i)
+    verts.push_back({{"xyz", {net.form(i, 0), net.form(i, 1), net.z[i]}},
+                     {"supported", static_cast<bool>(form.supported[i])},
+                     {"load", net.loads.size() ? net.loads[i] : 0.0}});
+  for (size_t e = 0; e < topo.edges.size(); ++e) {
+    const auto [a, b] = topo.edges[e];
+    const Eigen::Vector3d d(net.form(b, 0) - net.form(a, 0), net.form(b, 1) - net.form(a, 1), net.z[b] - net.z[a]);
+    edges.push_back({{"vertices", {a, b}},
+                     {"open", static_cast<bool>(topo.open_edge[e])},
+                     {"w", net.w[e]},
+                     {"horizontal_force", net.w[e] * d.head<2>().norm()},
+                     {"axial_force", net.w[e] * d.norm()},
+                     {"dual", {topo.dual_edges[e][0], topo.dual_edges[e][1]}}});
+  }
+  for (Eigen::Index i = 0; i < net.dual.rows(); ++i)
+    dverts.push_back({{"xy", {net.dual(i, 0), net.dual(i, 1)}},
+                      {"kind", i < topo.num_faces ? "face" : "open_chain"},
+                      {"source", i < topo.num_faces ? i : i - topo.num_faces}});
+  j["form"] = {{"vertices", verts}, {"faces", form.faces}, {"edges", edges}};
+  Json chains = Json::array();
+  for (const auto& c : topo.chains) chains.push_back(c);
+  j["force"] = {{"frame", "parallel: e*_e = U[dual[0]] - U[dual[1]] = w_e (v_j - v_i)"},
+                {"vertices", dverts},
+                {"open_chains", chains}};
+  return j.dump(1) + "\n";
+}
+
+std::string form_svg(const FormDiagram& form, const TnaTopology& topo, const ThrustNetwork& net) {
+  const Frame fr(net.form);
+  const Eigen::VectorXd f = horizontal_forces(topo, net);
+  std::ostringstream s;
+  s << svg_header(fr, "form diagram");
+  s << edge_lines(net.form, topo.edges, f, fr, &topo.open_edge);
+  for (Eigen::Index v = 0; v < net.form.rows(); ++v)
+    if (form.supported[v])
+      s << "<rect x=\"" << px(fr.x(net.form(v, 0)) - 3) << "\" y=\"" << px(fr.y(net.form(v, 1)) - 3)
+        << "\" width=\"6\" height=\"6\" fill=\"black\"/>\n";
+  const double fmin = f.size() ? f.minCoeff() : 0, fmax = f.size() ? f.maxCoeff() : 0;
+  s << legend(fr, fmin, fmax, "horizontal force |e*| [N]; squares: supports; dashed: open edges");
+  s << "</svg>\n";
+  return s.str();
+}
+
+std::string force_svg(const FormDiagram&, const TnaTopology& topo, const ThrustNetwork& net) {
+  // draw in the paper's convention: rotate the parallel frame back by +90° (x, y) -> (-y, x)
+  Eigen::MatrixX2d P(net.dual.rows(), 2);
+  P.col(0) = -net.dual.col(1);
+  P.col(1) = net.dual.col(0);
+  const Frame fr(P);
+  const Eigen::VectorXd f = horizontal_forces(topo, net);
+  std::ostringstream s;
+  s << svg_header(fr, "force diagram");
+  s << edge_lines(P, topo.dual_edges, f, fr, &topo.open_edge);
+  for (Eigen::Index v = topo.num_faces; v < P.rows(); ++v)
+    s << "<circle cx=\"" << px(fr.x(P(v, 0))) << "\" cy=\"" << px(fr.y(P(v, 1)))
+      << "\" r=\"4\" fill=\"none\" stroke=\"black\"/>\n";
+  const double fmin = f.size() ? f.minCoeff() : 0, fmax = f.size() ? f.maxCoeff() : 0;
+  s << legend(fr, fmin, fmax, "|e*| [N]; circles: open-chain vertices; dashed: open edges");
+  s << "</svg>\n";
+  return s.str();
+}
+
+AtomicOutputDir::AtomicOutputDir(std::filesystem::path dir) : dir_(std::move(dir)) {
+  namespace fs = std::filesystem;
+  const fs::path parent = dir_.has_parent_path() ? dir_.parent_path() : fs::path(".");
+  std::error_code ec;
+  fs::create_directories(parent, ec);
+  staging_ = parent / ("." + dir_.filename().string() + ".partial-" + std::to_string(::getpid()));
+  fs::remove_all(staging_, ec);
+  if (!fs::create_directories(staging_, ec) || ec)
+    throw IoError(staging_.string() + ": cannot create output folder (" + ec.message() + ")");
+}
+
+AtomicOutputDir::~AtomicOutputDir() {
+  std::error_code ec;
+  if (!committed_) std::filesystem::remove_all(staging_, ec);
+}
+
+void AtomicOutputDir::write(const std::string& name, const std::string& content) {
+  const auto p = staging_ / name;
+  std::ofstream out(p, std::ios::binary);
+  out << content;
+  if (!out) throw IoError(p.string() + ": cannot write");
+}
+
+void AtomicOutputDir::commit() {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::exists(dir_)) {
+    fs::rename(staging_, dir_, ec);
+    if (ec) throw IoError(dir_.string() + ": cannot create output folder (" + ec.message() + ")");
+  } else {
+    if (!fs::is_directory(dir_)) throw IoError(dir_.string() + ": exists and is not a folder");
+    for (const auto& entry : fs::directory_iterator(staging_)) {
+      fs::rename(entry.path(), dir_ / entry.path().filename(), ec);
+      if (ec) throw IoError((dir_ / entry.path().filename()).string() + ": cannot write (" + ec.message() + ")");
+    }
+    fs::remove_all(staging_, ec);
+  }
+  committed_ = true;
+}
+
+}  // namespace masonry::gen

@@ -1,0 +1,5 @@
+add_library(masonry_sim src/world.cpp)
+add_library(masonry::sim ALIAS masonry_sim)
+target_include_directories(masonry_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(masonry_sim PUBLIC Eigen3::Eigen masonry::generator PRIVATE PkgConfig::BULLET)
+masonry_set_warnings(masonry_sim)

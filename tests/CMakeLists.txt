@@ -1,0 +1,29 @@
+include(GoogleTest)
+set(MASONRY_TEST_DEFS
+  MASONRY_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  MASONRY_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+
+add_executable(generator_tests
+  generator/form_diagram_test.cpp
+  generator/height_field_test.cpp
+  generator/reciprocal_test.cpp
+  generator/vertical_test.cpp
+  generator/best_fit_test.cpp)
+target_include_directories(generator_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(generator_tests PRIVATE ${MASONRY_TEST_DEFS})
+target_link_libraries(generator_tests PRIVATE masonry::generator nlohmann_json::nlohmann_json GTest::gtest_main)
+masonry_set_warnings(generator_tests)
+gtest_discover_tests(generator_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(sim_tests sim/world_test.cpp)
+target_link_libraries(sim_tests PRIVATE masonry::sim GTest::gtest_main)
+masonry_set_warnings(sim_tests)
+gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(cli_tests cli/cli_test.cpp)
+target_include_directories(cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(cli_tests PRIVATE ${MASONRY_TEST_DEFS} MASONRY_BINARY="$<TARGET_FILE:masonry>")
+target_link_libraries(cli_tests PRIVATE masonry::generator nlohmann_json::nlohmann_json GTest::gtest_main)
+add_dependencies(cli_tests masonry)
+masonry_set_warnings(cli_tests)
+gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,170 @@
+// The `masonry` executable: bad input gives a one-line error naming the file, a documented
+// exit code and no output; same input gives byte-identical outputs.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "masonry/generator/errors.h"
+#include "test_util.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct RunResult {
+  int code = -1;
+  std::string output;
+};
+
+RunResult run(const std::string& args) {
+  const std::string cmd = std::string(MASONRY_BINARY) + " " + args + " 2>&1";
+  RunResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  char buf[4096];
+  while (size_t n = fread(buf, 1, sizeof buf, p)) r.output.append(buf, n);
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("masonry-cli-test-" + std::to_string(::getpid())) / name;
+  fs::remove_all(d);
+  fs::create_directories(d.parent_path());
+  return d;
+}
+
+void write(const fs::path& p, const std::string& s) {
+  std::ofstream(p) << s;
+}
+
+struct BadCase {
+  std::string name;
+  std::string scene_text;   // written to a temp file (empty: use `scene_file`)
+  std::string scene_file;   // existing file under tests/data/scenes
+  std::string extra;        // extra CLI arguments
+  int code;
+  std::string must_mention; // part of the message
+};
+
+void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name; }
+
+class BadInput : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(BadInput, ErrorCodeMessageNoOutput) {
+  const BadCase c = GetParam();
+  const fs::path out = fresh_dir("bad-" + c.name);
+  std::string scene = c.scene_file.empty() ? (out.parent_path() / (c.name + ".json")).string()
+                                           : masonry::test::data_path("scenes/" + c.scene_file);
+  if (!c.scene_text.empty()) write(scene, c.scene_text);
+  const RunResult r = run("fit " + scene + " --out " + out.string() + " " + c.extra);
+  EXPECT_EQ(r.code, c.code) << r.output;
+  EXPECT_NE(r.output.find("error: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(fs::path(scene).filename().string()), std::string::npos) << "names the file: " << r.output;
+  EXPECT_NE(r.output.find(c.must_mention), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out)) << "no partial output";
+  for (const auto& e : fs::directory_iterator(out.parent_path()))
+    EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();
+}
+
+const std::string kOk = R"j({"target": {"function": "1 - 0.2*(x^2+y^2)"},
+  "domain": {"outer": [[-1,-1],[1,-1],[1,1],[-1,1]]}, "form_diagram": {"grid": {"nx": 6, "ny": 6}}})j";
+
+std::string with(const std::string& key_value) {  // kOk plus one top-level key
+  return kOk.substr(0, kOk.size() - 1) + ", " + key_value + "}";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, BadInput,
+    ::testing::Values(
+        BadCase{"missing_file", "", "does_not_exist.json", "", masonry::kExitIo, "cannot open"},
+        BadCase{"malformed", "{ \"target\": ", "", "", masonry::kExitInvalidInput, "malformed JSON"},
+        BadCase{"wrong_type", with(R"j("material": {"density": "heavy"})j"), "", "", masonry::kExitInvalidInput,
+                "/material/density: expected a number"},
+        BadCase{"nan_heights",
+                R"j({"target": {"function": "sqrt(x)"}, "domain": {"outer": [[-1,-1],[1,-1],[1,1],[-1,1]]}})j", "", "",
+                masonry::kExitInvalidInput, "not finite"},
+        BadCase{"inf_heights",
+                R"j({"target": {"function": "1/x"}, "domain": {"outer": [[-1,-1],[1,-1],[1,1],[-1,1]]}, "form_diagram": {"grid": {"nx": 4, "ny": 4}}})j",
+                "", "", masonry::kExitInvalidInput, "not finite"},
+        BadCase{"not_height_field", "", "folded_mesh.json", "", masonry::kExitInvalidInput, "not a height field"},
+        BadCase{"support_outside", with(R"j("supports": [{"point": [5, 5]}])j"), "", "", masonry::kExitInvalidInput,
+                "outside the domain"},
+        BadCase{"zero_supports", with(R"j("supports": [])j"), "", "", masonry::kExitInvalidInput, "no supports"},
+        BadCase{"crossing_edges", "", "crossing.json", "", masonry::kExitInvalidInput, "cross or overlap"},
+        BadCase{"island", "", "island.json", "", masonry::kExitInvalidInput, "touches no support"},
+        BadCase{"bad_expression", R"j({"target": {"function": "1 + z"}, "domain": {"outer": [[0,0],[1,0],[1,1]]}})j", "",
+                "", masonry::kExitInvalidInput, "/target/function"},
+        BadCase{"self_intersecting_domain",
+                R"j({"target": {"function": "1"}, "domain": {"outer": [[0,0],[1,1],[1,0],[0,1]]}})j", "", "",
+                masonry::kExitInvalidInput, "self-intersects"},
+        BadCase{"bad_override", kOk, "", "--set fit.beta=7", masonry::kExitInvalidInput, "/fit/beta"}),
+    [](const auto& param_info) { return param_info.param.name; });
+
+TEST(Cli, UsageErrorsAndVersion) {
+  EXPECT_EQ(run("").code, masonry::kExitUsage);
+  EXPECT_EQ(run("fit").code, masonry::kExitUsage);
+  const RunResult v = run("--version");
+  EXPECT_EQ(v.code, 0);
+  EXPECT_NE(v.output.find("masonry "), std::string::npos);
+  EXPECT_EQ(run("fit --help").code, 0);
+}
+
+TEST(Cli, UnknownKeyWarnsButRuns) {
+  const fs::path out = fresh_dir("unknown-key");
+  const fs::path scene = out.parent_path() / "unknown.json";
+  write(scene, with(R"j("colour": "red")j"));
+  const RunResult r = run("fit " + scene.string() + " --out " + out.string() + " --quiet");
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("warning: /colour: unknown key"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(out / "report.json"));
+}
+
+TEST(Cli, OverrideChangesScene) {
+  const fs::path out = fresh_dir("override");
+  const RunResult r = run("fit " + masonry::test::data_path("scenes/base.json") + " --out " + out.string() +
+                    " --quiet --set form_diagram.grid.nx=6 --set form_diagram.grid.ny=4");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto rep = nlohmann::json::parse(slurp(out / "report.json"));
+  EXPECT_EQ(rep["vertices"].get<int>(), 7 * 5);
+}
+
+TEST(Cli, MeshTargetDerivesDomain) {
+  const fs::path out = fresh_dir("mesh");
+  const RunResult r = run("fit " + masonry::test::data_path("scenes/bumps_mesh.json") + " --out " + out.string() + " --quiet");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto rep = nlohmann::json::parse(slurp(out / "report.json"));
+  EXPECT_EQ(rep["vertices"].get<int>(), 81);
+  EXPECT_LT(rep["max_relative_residual"].get<double>(), 1e-10);
+}
+
+TEST(Cli, OutputsAreDeterministic) {
+  const fs::path a = fresh_dir("det-a"), b = fresh_dir("det-b");
+  const std::string scene = masonry::test::data_path("scenes/base.json");
+  ASSERT_EQ(run("fit " + scene + " --out " + a.string() + " --quiet").code, 0);
+  ASSERT_EQ(run("fit " + scene + " --out " + b.string() + " --quiet").code, 0);
+  for (const char* f : {"thrust.obj", "diagrams.json", "form.svg", "force.svg"})
+    EXPECT_EQ(slurp(a / f), slurp(b / f)) << f;
+  auto ra = nlohmann::json::parse(slurp(a / "report.json")), rb = nlohmann::json::parse(slurp(b / "report.json"));
+  for (auto* r : {&ra, &rb}) {
+    for (const char* k : {"time_form_diagram_s", "time_best_fit_s", "timings"}) r->erase(k);
+  }
+  EXPECT_EQ(ra.dump(), rb.dump());
+  // the report carries the contract keys
+  for (const char* k : {"unsupported_edges", "max_relative_residual", "max_angle_deg", "hausdorff", "max_height_error",
+                        "scale_r", "iterations", "blocks", "stable", "collapse_load_factor"})
+    EXPECT_TRUE(ra.contains(k)) << k;
+}
+
+}  // namespace

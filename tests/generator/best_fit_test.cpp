@@ -1,0 +1,109 @@
+// Best fit (§5.2): analytic gradient vs finite differences, exact oracle, convergence.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "masonry/generator/best_fit.h"
+#include "masonry/generator/loads.h"
+#include "masonry/generator/metrics.h"
+#include "test_util.h"
+
+namespace masonry::gen {
+namespace {
+
+FormDiagram square_grid(int n, double half = 1.0) {
+  Domain d;
+  d.outer = {{-half, -half}, {half, -half}, {half, half}, {-half, half}};
+  return make_grid_form_diagram(d, n, n, {{SupportSpec::Kind::BoundaryOuter, {}}});
+}
+
+// Appendix gradient against central differences on a non-trivial case: a peer form with open
+// boundary faces, random positive w, surface loads frozen, a bumpy target.
+TEST(BestFitGradient, MatchesCentralDifferences) {
+  auto pc = test::load_peer("examples_cross_vault_6");
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> U(0.5, 2.0);
+  Eigen::VectorXd w(static_cast<Eigen::Index>(pc.topo.edges.size()));
+  for (auto& x : w) x = U(rng) * pc.q.mean();
+  const Eigen::VectorXd p = vertex_loads(pc.form, pc.reference_z, LoadModel::Surface, 1.0);
+  Eigen::VectorXd s = pc.reference_z;
+  for (int v = 0; v < s.size(); ++v)
+    if (!pc.form.supported[v]) s[v] = 1.3 * s[v] + 0.2 * std::sin(pc.form.vertices(v, 0)) * std::cos(pc.form.vertices(v, 1));
+  Eigen::VectorXd g;
+  fit_energy(pc.form, pc.topo, w, p, s, &g);
+  double worst = 0.0;
+  for (int e = 0; e < w.size(); e += 7) {
+    const double hstep = 1e-5 * w[e];
+    Eigen::VectorXd wp = w, wm = w;
+    wp[e] += hstep;
+    wm[e] -= hstep;
+    const double fd = (fit_energy(pc.form, pc.topo, wp, p, s) - fit_energy(pc.form, pc.topo, wm, p, s)) / (2 * hstep);
+    worst = std::max(worst, std::abs(fd - g[e]) / std::max(g.cwiseAbs().maxCoeff(), 1e-300));
+  }
+  EXPECT_LT(worst, 1e-6);
+}
+
+// notes/tna.md exact oracle: uniform grid, projected loads, paraboloid target -> round-off fit.
+TEST(BestFit, ProjectedParaboloidIsExact) {
+  FormDiagram f = square_grid(20);
+  const auto H = make_expression_field("1 - 0.25*(x^2 + y^2)");
+  for (int v = 0; v < f.vertices.rows(); ++v)
+    if (f.supported[v]) f.support_z[v] = H->height(f.vertices(v, 0), f.vertices(v, 1));
+  const TnaTopology t = prepare_form_diagram(f, "grid");
+  BestFitOptions o;
+  o.loads = LoadModel::Projected;
+  const ThrustNetwork net = fit_thrust_network(f, t, *H, o);
+  const double diag = bounding_box_diagonal(net.form, net.z);
+  const Eigen::VectorXd h = H->heights(net.form);
+  EXPECT_EQ(net.status, "converged");
+  EXPECT_LT((net.z - h).cwiseAbs().maxCoeff() / diag, 1e-9);
+  EXPECT_LT(max_relative_residual(net.form, net.z, net.w, net.loads, t), 1e-10);
+  // c = ρ/(4w) -> w = ρ/(4c) = ρ with c = 0.25
+  EXPECT_NEAR(net.w.mean(), o.rho_N_per_m2, 1e-9 * o.rho_N_per_m2);
+}
+
+struct FitCase {
+  const char* name;
+  const char* expr;
+  const char* loads;
+};
+
+class Converges : public ::testing::TestWithParam<FitCase> {};
+
+// A dome (spherical cap of 40° half-angle, self-supporting) and a barrel vault (supported on
+// two opposite edges, open ends) converge to self-supporting networks close to the target.
+TEST_P(Converges, SelfSupportingAndClose) {
+  const FitCase c = GetParam();
+  Domain d;
+  d.outer = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+  std::vector<SupportSpec> sup;
+  if (std::string(c.name) == "barrel")
+    sup = {{SupportSpec::Kind::Polyline, {{-1, -1}, {1, -1}}}, {SupportSpec::Kind::Polyline, {{-1, 1}, {1, 1}}}};
+  else
+    sup = {{SupportSpec::Kind::BoundaryOuter, {}}};
+  FormDiagram f = make_grid_form_diagram(d, 16, 16, sup);
+  const auto H = make_expression_field(c.expr);
+  for (int v = 0; v < f.vertices.rows(); ++v)
+    if (f.supported[v]) f.support_z[v] = H->height(f.vertices(v, 0), f.vertices(v, 1));
+  const TnaTopology t = prepare_form_diagram(f, c.name);
+  BestFitOptions o;
+  o.loads = std::string(c.loads) == "surface" ? LoadModel::Surface : LoadModel::Projected;
+  o.max_iterations = 3000;
+  const ThrustNetwork net = fit_thrust_network(f, t, *H, o);
+  EXPECT_TRUE(net.self_supporting) << net.status;
+  EXPECT_NE(net.status, "not_reachable_in_compression");
+  EXPECT_LT(net.final_energy, 0.05 * net.initial_energy) << "best fit must improve on the scaled initial network";
+  const double diag = bounding_box_diagonal(net.form, net.z);
+  EXPECT_LT((net.z - H->heights(net.form)).cwiseAbs().maxCoeff() / diag, 0.02);
+  EXPECT_LT(max_relative_residual(net.form, net.z, net.w, net.loads, t), 1e-10);
+  EXPECT_LT(edge_angles_deg(net.form, net.dual, t).maxCoeff(), 0.01);
+}
+
+INSTANTIATE_TEST_SUITE_P(Shapes, Converges,
+                         ::testing::Values(FitCase{"dome", "sqrt(max(0, 2.2^2 - x^2 - y^2)) - 1.9", "surface"},
+                                           FitCase{"barrel", "0.6*cos(0.75*y)", "surface"},
+                                           FitCase{"barrel", "0.6*cos(0.75*y)", "projected"}),
+                         [](const auto& param_info) { return std::string(param_info.param.name) + "_" + param_info.param.loads; });
+
+}  // namespace
+}  // namespace masonry::gen
