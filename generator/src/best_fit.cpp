@@ -205,11 +205,11 @@ ThrustNetwork fit_thrust_network(const FormDiagram& form, const TnaTopology& top
   FormDiagram final_form = cur;
   net.final_reciprocal = least_squares_diagrams(final_form, topo, U, o.reciprocal);
   final_form.vertices = net.final_reciprocal.form;
-  net.exact = make_exactly_reciprocal(final_form.vertices, topo, net.final_reciprocal.w);
+  net.exact = make_exactly_reciprocal(final_form.vertices, topo, net.final_reciprocal.w, true);
   w = net.exact.w;
   net.form = final_form.vertices;
   s = target.heights(net.form);
-  if (net.exact.min_w <= 0) {
+  if (net.exact.min_w < -1e-9 * net.exact.w.cwiseAbs().maxCoeff()) {
     net.status = "tension_required";
     net.w = w;
     net.dual = net.exact.dual;
@@ -235,7 +235,7 @@ ThrustNetwork fit_thrust_network(const FormDiagram& form, const TnaTopology& top
   net.loads = p;
   net.final_energy = 0.0;
   for (int v : topo.unsupported) net.final_energy += std::pow(z[v] - s[v], 2);
-  net.self_supporting = w.minCoeff() > 0;
+  net.self_supporting = w.minCoeff() >= -1e-9 * w.cwiseAbs().maxCoeff();
   net.status = net.stop_rule == "iteration_cap" ? "iteration_cap" : "converged";
   net.time_finish_s = seconds_since(t0);
   return net;

@@ -368,16 +368,23 @@ TnaTopology prepare_form_diagram(FormDiagram& form, const std::string& where) {
     t.dual_edges[e][1] = t.num_faces + it->second;
   }
   t.num_dual_vertices = t.num_faces + static_cast<int>(t.chains.size());
-  // Supported vertices around which Γ* closes: every dual endpoint of their incident E_U edges
-  // appears twice (interior point supports; a boundary support whose two open edges belong to
-  // the same chain). A supported edge or two different chains leave the polygon open.
-  for (int i = 0; i < n; ++i) {
-    if (!form.supported[i] || t.vertex_edges[i].size() < 2) continue;
-    std::map<int, int> seen_dual;
-    for (int e : t.vertex_edges[i]) seen_dual[t.dual_edges[e][0]]++, seen_dual[t.dual_edges[e][1]]++;
-    bool closed = true;
-    for (const auto& [dv, c] : seen_dual) closed = closed && c == 2;
-    if (closed) t.closed_supports.push_back(i);
+  // Supported groups around which Γ* closes: every dual endpoint of the group's E_U star
+  // appears exactly twice.
+  {
+    UnionFind groups(n);
+    for (const auto& [a, b] : all_edges)
+      if (form.supported[a] && form.supported[b]) groups.unite(a, b);
+    std::map<int, std::vector<int>> members;
+    for (int i = 0; i < n; ++i)
+      if (form.supported[i]) members[groups.find(i)].push_back(i);
+    for (const auto& [root, vs] : members) {
+      std::map<int, int> seen_dual;
+      for (int v : vs)
+        for (int e : t.vertex_edges[v]) seen_dual[t.dual_edges[e][0]]++, seen_dual[t.dual_edges[e][1]]++;
+      bool closed = !seen_dual.empty();
+      for (const auto& [dv, c] : seen_dual) closed = closed && c == 2;
+      if (closed) t.closed_support_groups.push_back(vs);
+    }
   }
   // Unsupported vertices: degree >= 2, and every component reaches a support.
   for (int v : t.unsupported) {

@@ -197,7 +197,11 @@ AtomicOutputDir::AtomicOutputDir(std::filesystem::path dir) : dir_(std::move(dir
   const fs::path parent = dir_.has_parent_path() ? dir_.parent_path() : fs::path(".");
   std::error_code ec;
   fs::create_directories(parent, ec);
-  staging_ = parent / ("." + dir_.filename().string() + ".partial-" + std::to_string(::getpid()));
+  std::string name = ".";  // (built up piecewise: GCC 12 -Wrestrict false positive on "." + s)
+  name += dir_.filename().string();
+  name += ".partial-";
+  name += std::to_string(::getpid());
+  staging_ = parent / name;
   fs::remove_all(staging_, ec);
   if (!fs::create_directories(staging_, ec) || ec)
     throw IoError(staging_.string() + ": cannot create output folder (" + ec.message() + ")");

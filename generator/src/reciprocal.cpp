@@ -352,7 +352,10 @@ Eigen::SparseMatrix<double> horizontal_equilibrium_matrix(const Eigen::MatrixX2d
   std::vector<int> row(topo.num_vertices, -1);
   for (int u = 0; u < nu; ++u) row[topo.unsupported[u]] = u;
   int k = nu;
-  for (int v : topo.closed_supports) row[v] = k++;
+  for (const auto& group : topo.closed_support_groups) {  // one row pair per group: net reaction 0
+    for (int v : group) row[v] = k;
+    ++k;
+  }
   std::vector<Eigen::Triplet<double>> trip;
   for (size_t e = 0; e < topo.edges.size(); ++e) {
     const auto [i, j] = topo.edges[e];

@@ -56,10 +56,11 @@ struct TnaTopology {
   std::vector<int> unsupported;                // V_U vertex ids
   std::vector<int> dual_pins;                  // one dual vertex per dual component
   std::vector<std::vector<int>> vertex_edges;  // #V -> incident E_U edges
-  /// Supported vertices whose dual polygon is a closed cycle of Γ* (interior point supports:
-  /// every incident edge in E_U, none on the boundary). Γ* closes around them, so the TNA
-  /// model gives them no horizontal reaction (paper §3); walls and boundaries do take one.
-  std::vector<int> closed_supports;
+  /// Groups of supported vertices (joined by supported edges) around which Γ* closes: an
+  /// interior point support or support polygon, or a boundary support between two runs of the
+  /// same open chain. Γ* is single-valued, so the TNA model gives such a group no net
+  /// horizontal reaction (paper §3); supports on the boundary between chains do take one.
+  std::vector<std::vector<int>> closed_support_groups;
 };
 
 /// Orients faces counter-clockwise, checks the embedding and derives the topology.

@@ -69,7 +69,7 @@ class LsdStepper {
 };
 
 /// Horizontal equilibrium matrix A_h (2k x |E_U|): A_h w stacks Σ_j w_ij (v_j - v_i) over the
-/// unsupported vertices, then topo.closed_supports (k rows of x, then k rows of y), paper Eq. 3;
+/// unsupported vertices, then the sums over topo.closed_support_groups (k rows of x, then k of y), paper Eq. 3;
 /// its null space is exactly the set of w that a Γ* of this topology realises.
 Eigen::SparseMatrix<double> horizontal_equilibrium_matrix(const Eigen::MatrixX2d& V,
                                                           const TnaTopology& topo);
@@ -90,7 +90,7 @@ struct ExactReciprocity {
 /// projections (compression only, Eq. 2; zero-force edges allowed), capped at `max_projections`.
 ExactReciprocity make_exactly_reciprocal(const Eigen::MatrixX2d& V, const TnaTopology& topo,
                                          const Eigen::VectorXd& w0, bool nonnegative = false,
-                                         int max_projections = 20000);
+                                         int max_projections = 5000);
 
 /// Γ* from force densities: least-squares U with U[l] - U[r] = w_e e_e, one dual vertex per
 /// dual component pinned at its current position in `dual_ref`.
