@@ -1,0 +1,4 @@
+add_executable(bench_tna bench_tna.cpp)
+target_compile_definitions(bench_tna PRIVATE MASONRY_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
+target_link_libraries(bench_tna PRIVATE masonry::generator benchmark::benchmark)
+masonry_set_warnings(bench_tna)

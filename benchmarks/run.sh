@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# Builds (Release) and runs the benchmarks; JSON results go to benchmarks/results/<machine>/.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DMASONRY_BUILD_BENCHMARKS=ON > /dev/null
+cmake --build build -j 2 --target bench_tna
+machine="$(nproc)core-$(uname -m)"
+mkdir -p "benchmarks/results/$machine"
+./build/benchmarks/bench_tna --benchmark_repetitions="${REPS:-3}" --benchmark_report_aggregates_only=true \
+  --benchmark_out="benchmarks/results/$machine/bench_tna.json" --benchmark_out_format=json "$@"
