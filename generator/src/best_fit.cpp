@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <deque>
 
 #include "masonry/generator/errors.h"
 #include "masonry/generator/vertical.h"
@@ -129,8 +130,12 @@ ThrustNetwork fit_thrust_network(const FormDiagram& form, const TnaTopology& top
   double f = energy(solver, topo, w, p, z_fixed, s, &z, nullptr);
   net.initial_energy = f;
   const double diag2 = std::pow(std::max((cur.vertices.colwise().maxCoeff() - cur.vertices.colwise().minCoeff()).norm(), 1e-300), 2);
+  const double zero_f = std::pow(1e-12, 2) * diag2 * std::max<size_t>(1, topo.unsupported.size());
+  const bool lbfgs = o.descent == BestFitOptions::Descent::Lbfgs;
+  std::deque<Eigen::VectorXd> S, Y;  // L-BFGS pairs
+  Eigen::VectorXd w_prev, g_prev;
   for (int it = 0; it < o.max_iterations; ++it) {
-    if (f <= 1e-30 * diag2 * topo.num_vertices) {
+    if (f <= zero_f) {
       net.stop_rule = "zero_residual";
       break;
     }
@@ -141,15 +146,46 @@ ThrustNetwork fit_thrust_network(const FormDiagram& form, const TnaTopology& top
       net.stop_rule = "zero_gradient";
       break;
     }
-    if (lambda <= 0) lambda = 0.1 * w.mean() / gmax;
+    Eigen::VectorXd d = -g;
+    if (lbfgs) {
+      if (w_prev.size()) {
+        const Eigen::VectorXd sk = w - w_prev, yk = g - g_prev;
+        if (sk.dot(yk) > 1e-12 * sk.norm() * yk.norm()) {
+          S.push_back(sk);
+          Y.push_back(yk);
+          if (static_cast<int>(S.size()) > o.lbfgs_memory) S.pop_front(), Y.pop_front();
+        }
+      }
+      if (!S.empty()) {  // two-loop recursion
+        std::vector<double> alpha(S.size());
+        Eigen::VectorXd q = g;
+        for (int k = static_cast<int>(S.size()) - 1; k >= 0; --k) {
+          alpha[k] = S[k].dot(q) / Y[k].dot(S[k]);
+          q -= alpha[k] * Y[k];
+        }
+        q *= S.back().dot(Y.back()) / Y.back().squaredNorm();
+        for (size_t k = 0; k < S.size(); ++k) q += (alpha[k] - Y[k].dot(q) / Y[k].dot(S[k])) * S[k];
+        d = -q;
+      }
+      if (!(g.dot(d) < 0)) {  // not a descent direction: restart
+        d = -g;
+        S.clear();
+        Y.clear();
+      }
+      lambda = S.empty() ? 0.1 * w.mean() / gmax : 1.0;
+    } else if (lambda <= 0) {
+      lambda = 0.1 * w.mean() / gmax;
+    }
+    w_prev = w;
+    g_prev = g;
     Eigen::VectorXd w_try;
     double f_try = INFINITY;
     bool accepted = false;
     for (int b = 0; b < o.max_backtracks; ++b) {
-      w_try = clamp_min(w - lambda * g, eps);
+      w_try = clamp_min(w + lambda * d, eps);
       if (solver.factorize(w_try)) {
         f_try = energy(solver, topo, w_try, p, z_fixed, s, nullptr, nullptr);
-        if (f_try <= f - o.armijo * g.dot(w - w_try)) {
+        if (f_try <= f + o.armijo * g.dot(w_try - w)) {
           accepted = true;
           break;
         }
@@ -162,7 +198,7 @@ ThrustNetwork fit_thrust_network(const FormDiagram& form, const TnaTopology& top
       break;
     }
     net.trace.step.push_back(lambda);
-    lambda *= 2.0;
+    if (!lbfgs) lambda *= 2.0;
     // Reciprocity re-projection (Appendix Eq. 22): one least-squares-diagram step toward
     // |e*| = w |e|, then w read back from the diagrams.
     if (o.move_form) {

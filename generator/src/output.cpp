@@ -63,7 +63,7 @@ std::string svg_header(const Frame& fr, const std::string& title) {
 
 std::string legend(const Frame& fr, double fmin, double fmax, const std::string& what) {
   std::ostringstream s;
-  const double y0 = fr.height - 45, x0 = fr.margin, w = std::min(300.0, fr.width - 2 * fr.margin);
+  const double y0 = fr.height - 50, x0 = fr.margin, w = std::min(300.0, fr.width - 2 * fr.margin);
   s << "<defs><linearGradient id=\"force\">";
   for (int i = 0; i <= 8; ++i) s << "<stop offset=\"" << px(i / 8.0) << "\" stop-color=\"" << colour(i / 8.0) << "\"/>";
   s << "</linearGradient></defs>\n";
@@ -75,8 +75,8 @@ std::string legend(const Frame& fr, double fmin, double fmax, const std::string&
   s << "<text x=\"" << px(x0) << "\" y=\"" << px(y0 + 26) << "\" font-size=\"11\" font-family=\"sans-serif\">" << lo
     << "</text>\n<text x=\"" << px(x0 + w) << "\" y=\"" << px(y0 + 26)
     << "\" font-size=\"11\" font-family=\"sans-serif\" text-anchor=\"end\">" << hi << "</text>\n"
-    << "<text x=\"" << px(x0 + w / 2) << "\" y=\"" << px(y0 + 26)
-    << "\" font-size=\"11\" font-family=\"sans-serif\" text-anchor=\"middle\">" << what << " (log scale)</text>\n";
+    << "<text x=\"" << px(x0) << "\" y=\"" << px(y0 + 40) << "\" font-size=\"11\" font-family=\"sans-serif\">"
+    << what << " (log scale)</text>\n";
   return s.str();
 }
 

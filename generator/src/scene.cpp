@@ -33,7 +33,8 @@ const std::map<std::string, std::set<std::string>>& schema() {
       {"/form_diagram/grid", {"nx", "ny", "snap_tolerance"}},
       {"/fit",
        {"max_angle_deg", "beta", "reciprocal_method", "reciprocal_max_iterations", "anderson_depth", "max_iterations",
-        "relative_tolerance", "patience", "move_form", "min_force_density_rel", "hausdorff_refine"}},
+        "relative_tolerance", "patience", "move_form", "min_force_density_rel", "hausdorff_refine", "descent",
+        "lbfgs_memory"}},
   };
   return s;
 }
@@ -395,6 +396,13 @@ Scene parse_scene(const std::string& text, const std::string& path) {
       fo.relative_tolerance = r.positive(f["relative_tolerance"], "/fit/relative_tolerance");
     if (f.contains("patience")) fo.patience = r.integer(f["patience"], "/fit/patience", 1, 1000000);
     if (f.contains("move_form")) fo.move_form = r.boolean(f["move_form"], "/fit/move_form");
+    if (f.contains("descent")) {
+      const std::string m = r.string(f["descent"], "/fit/descent");
+      if (m == "lbfgs") fo.descent = BestFitOptions::Descent::Lbfgs;
+      else if (m == "gradient") fo.descent = BestFitOptions::Descent::Gradient;
+      else r.fail("/fit/descent", "expected \"lbfgs\" or \"gradient\"");
+    }
+    if (f.contains("lbfgs_memory")) fo.lbfgs_memory = r.integer(f["lbfgs_memory"], "/fit/lbfgs_memory", 1, 100);
     if (f.contains("min_force_density_rel"))
       fo.min_force_density_rel = r.positive(f["min_force_density_rel"], "/fit/min_force_density_rel");
     if (f.contains("hausdorff_refine")) r.integer(f["hausdorff_refine"], "/fit/hausdorff_refine", 1, 64);

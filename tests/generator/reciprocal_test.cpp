@@ -2,6 +2,8 @@
 // barycentric dual; the reciprocal satisfies horizontal equilibrium (Eq. 3); both methods.
 #include <gtest/gtest.h>
 
+#include <sstream>
+
 #include "masonry/generator/reciprocal.h"
 #include "test_util.h"
 
@@ -47,7 +49,9 @@ TEST_P(PeerReciprocal, ReachesMaxAngleTolerance) {
   const bool near_mechanism = GetParam().name == "examples_lips_7" || GetParam().name == "examples_pillow_vault_5";
   EXPECT_LT(ex.horizontal_residual, near_mechanism ? 1e-8 : 1e-13);
   EXPECT_LT(edge_angles_deg(r.form, ex.dual, pc.topo).maxCoeff(), near_mechanism ? 1e-3 : 1e-8);
-  RecordProperty("horizontal_residual", std::to_string(ex.horizontal_residual));
+  std::ostringstream os;
+  os << ex.horizontal_residual;
+  RecordProperty("horizontal_residual", os.str());
 }
 
 std::vector<Case> all_cases() {

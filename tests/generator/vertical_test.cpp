@@ -1,6 +1,8 @@
 // Vertical equilibrium (Eq. 14-17) against the peer cases' stored RhinoVAULT results.
 #include <gtest/gtest.h>
 
+#include <sstream>
+
 #include "masonry/generator/best_fit.h"
 #include "masonry/generator/loads.h"
 #include "masonry/generator/metrics.h"
@@ -33,7 +35,9 @@ TEST_P(PeerVertical, ReproducesReferenceHeights) {
   // peer README: 1.4e-6 ... 8.3e-5 on seven cases, 6.2e-3 on examples_lips_7 (stopped early)
   const double tol = GetParam() == "examples_lips_7" ? 7e-3 : 1e-4;
   EXPECT_LT(dz, tol) << "max |z - reference_z| = " << dz << " (zmax " << zmax << ", " << it << " load iterations)";
-  RecordProperty("max_abs_dz", std::to_string(dz));
+  std::ostringstream os;
+  os << dz;
+  RecordProperty("max_abs_dz", os.str());
 }
 
 // The exact linear part: loads frozen at the reference surface, the solve satisfies Eq. 14 to

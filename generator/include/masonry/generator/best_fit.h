@@ -13,6 +13,13 @@
 namespace masonry::gen {
 
 struct BestFitOptions {
+  enum class Descent {
+    Gradient,  // default, the paper's Eq. 20: w <- w - λ ∇f, λ by backtracking (grown 2x after success)
+    Lbfgs,     // experimental: same gradient and line search along an L-BFGS direction; measured
+               // worse than Gradient here (the per-step re-projection spoils the curvature pairs)
+  };
+  Descent descent = Descent::Gradient;
+  int lbfgs_memory = 8;             // stored (s, y) pairs
   ReciprocalOptions reciprocal;     // §5.1 settings (also the final re-projection)
   LoadModel loads = LoadModel::Surface;
   double rho_N_per_m2 = 2000.0 * 9.81 * 0.05;  // density · g · thickness
