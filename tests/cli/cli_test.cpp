@@ -8,6 +8,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include <stb/stb_image_write.h>
+
 #include "masonry/generator/errors.h"
 #include "test_util.h"
 
@@ -147,6 +149,30 @@ TEST(Cli, MeshTargetDerivesDomain) {
   const auto rep = nlohmann::json::parse(slurp(out / "report.json"));
   EXPECT_EQ(rep["vertices"].get<int>(), 81);
   EXPECT_LT(rep["max_relative_residual"].get<double>(), 1e-10);
+}
+
+// A 16-bit-free 8-bit grayscale heightmap of a pyramid-like bump; domain from the image extent.
+TEST(Cli, HeightmapTarget) {
+  const fs::path out = fresh_dir("heightmap");
+  const fs::path png = out.parent_path() / "bump.png";
+  const int n = 32;
+  std::vector<unsigned char> px(n * n);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const double x = (i + 0.5) / n - 0.5, y = (j + 0.5) / n - 0.5;
+      px[j * n + i] = static_cast<unsigned char>(255.0 * std::max(0.0, 1.0 - 4.0 * (x * x + y * y)));
+    }
+  ASSERT_TRUE(stbi_write_png(png.c_str(), n, n, 1, px.data(), n));
+  const fs::path scene = out.parent_path() / "heightmap.json";
+  write(scene, R"j({"target": {"heightmap": "bump.png", "size": [2, 2], "height": 0.5},
+    "form_diagram": {"grid": {"nx": 8, "ny": 8}}, "fit": {"max_iterations": 50}})j");
+  const RunResult r = run("fit " + scene.string() + " --out " + out.string() + " --quiet");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto rep = nlohmann::json::parse(slurp(out / "report.json"));
+  EXPECT_EQ(rep["vertices"].get<int>(), 81);
+  EXPECT_TRUE(rep["self_supporting"].get<bool>());
+  EXPECT_LT(rep["max_relative_residual"].get<double>(), 1e-10);
+  EXPECT_LT(rep["max_height_error"].get<double>(), 0.05);
 }
 
 TEST(Cli, OutputsAreDeterministic) {
