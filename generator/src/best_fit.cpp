@@ -225,6 +225,11 @@ ThrustNetwork fit_thrust_network(const FormDiagram& form, const TnaTopology& top
     net.trace.energy.push_back(f_new);
     ++net.iterations;
     report("best_fit", net.iterations, f_new);
+    if (std::sqrt(f_new / std::max<size_t>(1, topo.unsupported.size())) <= o.rms_height_tolerance_rel * std::sqrt(diag2)) {
+      f = f_new;
+      net.stop_rule = "height_tolerance";
+      break;
+    }
     const double improvement = (f - f_new) / std::max(f, 1e-300);
     f = f_new;
     stalled = improvement < o.relative_tolerance ? stalled + 1 : 0;

@@ -34,7 +34,7 @@ const std::map<std::string, std::set<std::string>>& schema() {
       {"/fit",
        {"max_angle_deg", "beta", "reciprocal_method", "reciprocal_max_iterations", "anderson_depth", "max_iterations",
         "relative_tolerance", "patience", "move_form", "min_force_density_rel", "hausdorff_refine", "descent",
-        "lbfgs_memory"}},
+        "lbfgs_memory", "rms_height_tolerance"}},
   };
   return s;
 }
@@ -394,6 +394,8 @@ Scene parse_scene(const std::string& text, const std::string& path) {
     if (f.contains("max_iterations")) fo.max_iterations = r.integer(f["max_iterations"], "/fit/max_iterations", 0, 10000000);
     if (f.contains("relative_tolerance"))
       fo.relative_tolerance = r.positive(f["relative_tolerance"], "/fit/relative_tolerance");
+    if (f.contains("rms_height_tolerance"))
+      fo.rms_height_tolerance_rel = r.positive(f["rms_height_tolerance"], "/fit/rms_height_tolerance");
     if (f.contains("patience")) fo.patience = r.integer(f["patience"], "/fit/patience", 1, 1000000);
     if (f.contains("move_form")) fo.move_form = r.boolean(f["move_form"], "/fit/move_form");
     if (f.contains("descent")) {

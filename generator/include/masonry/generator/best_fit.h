@@ -25,7 +25,8 @@ struct BestFitOptions {
   double rho_N_per_m2 = 2000.0 * 9.81 * 0.05;  // density · g · thickness
   int max_iterations = 500;         // gradient steps (cap, reported)
   double relative_tolerance = 1e-9; // stop when f improves by less than this, relatively,
-  int patience = 5;                 //   for this many consecutive steps
+  int patience = 5;                 //   for this many consecutive steps,
+  double rms_height_tolerance_rel = 1e-5;  // or when RMS |z - H| over V_U is below this · plan diagonal
   double min_force_density_rel = 1e-6;  // w >= ε = this · mean(w)
   double armijo = 1e-4;             // sufficient-decrease constant of the line search
   int max_backtracks = 40;
