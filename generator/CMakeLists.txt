@@ -10,6 +10,7 @@ add_library(masonry_generator
   src/hausdorff_cgal.cpp
   src/scene.cpp
   src/output.cpp
+  src/blocks.cpp
 )
 add_library(masonry::generator ALIAS masonry_generator)
 target_include_directories(masonry_generator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE src)

@@ -15,7 +15,7 @@ target_link_libraries(generator_tests PRIVATE masonry::generator nlohmann_json::
 masonry_set_warnings(generator_tests)
 gtest_discover_tests(generator_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(sim_tests sim/world_test.cpp)
+add_executable(sim_tests sim/world_test.cpp sim/protocols_test.cpp)
 target_link_libraries(sim_tests PRIVATE masonry::sim GTest::gtest_main)
 masonry_set_warnings(sim_tests)
 gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60)
