@@ -141,6 +141,24 @@ int run_fit(const FitArgs& a) {
 
 }  // namespace
 
+int guarded(const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const InvalidInput& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitInvalidInput;
+  } catch (const IoError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitIo;
+  } catch (const SolverError& e) {
+    std::cerr << "error: solver: " << e.what() << "\n";
+    return kExitSolver;
+  } catch (const std::exception& e) {
+    std::cerr << "error: internal: " << e.what() << "\n";
+    return kExitInternal;
+  }
+}
+
 CLI::App* add_fit_command(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<FitArgs>();
   CLI::App* cmd = app.add_subcommand("fit", "Fit a self-supporting thrust network to the scene's target (paper §3-5)");
@@ -151,23 +169,7 @@ CLI::App* add_fit_command(CLI::App& app, int& exit_code) {
       ->check(CLI::Range(1, 64));
   cmd->add_flag("--quiet,-q", args->quiet, "No progress on stderr");
   cmd->add_flag("--strict", args->strict, "Exit 6 unless the result is converged and self-supporting");
-  cmd->callback([args, &exit_code] {
-    try {
-      exit_code = run_fit(*args);
-    } catch (const InvalidInput& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      exit_code = kExitInvalidInput;
-    } catch (const IoError& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      exit_code = kExitIo;
-    } catch (const SolverError& e) {
-      std::cerr << "error: solver: " << e.what() << "\n";
-      exit_code = kExitSolver;
-    } catch (const std::exception& e) {
-      std::cerr << "error: internal: " << e.what() << "\n";
-      exit_code = kExitInternal;
-    }
-  });
+  cmd->callback([args, &exit_code] { exit_code = guarded([&] { return run_fit(*args); }); });
   return cmd;
 }
 

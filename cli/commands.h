@@ -1,9 +1,15 @@
 #pragma once
 #include <CLI/CLI.hpp>
+#include <functional>
 
 namespace masonry::cli {
 
 /// Registers `masonry fit` on the app; returns the subcommand.
 CLI::App* add_fit_command(CLI::App& app, int& exit_code);
+/// Registers `masonry simulate`.
+CLI::App* add_simulate_command(CLI::App& app, int& exit_code);
+
+/// Runs a command body and maps exceptions to the documented exit codes (one-line message).
+int guarded(const std::function<int()>& body);
 
 }  // namespace masonry::cli

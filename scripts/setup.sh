@@ -9,16 +9,22 @@ packages=(
   libbullet-dev libbullet-extras-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )
+command -v node > /dev/null 2>&1 || packages+=(nodejs npm)  # glTF validator tests
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
 if [ ${#missing[@]} -eq 0 ]; then
   echo "setup: all ${#packages[@]} packages present" >&2
-  exit 0
+else
+  SUDO=""
+  if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+  echo "setup: installing ${missing[*]}" >&2
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
-SUDO=""
-if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
-echo "setup: installing ${missing[*]}" >&2
-$SUDO apt-get update -qq
-DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+# Khronos glTF-Validator for the export tests (npm registry; pinned by package-lock.json)
+here="$(cd "$(dirname "$0")/.." && pwd)"
+if [ ! -d "$here/tests/web/node_modules/gltf-validator" ]; then
+  (cd "$here/tests/web" && npm ci --no-audit --no-fund --loglevel=error)
+fi

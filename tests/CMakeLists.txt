@@ -27,3 +27,8 @@ target_link_libraries(cli_tests PRIVATE masonry::generator nlohmann_json::nlohma
 add_dependencies(cli_tests masonry)
 masonry_set_warnings(cli_tests)
 gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
+
+# Exported GLB opened by its consumer's reference validator (node + tests/web/node_modules,
+# installed by scripts/setup.sh).
+add_test(NAME gltf_validator.collapse_glb
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/web/check_glb.sh $<TARGET_FILE:masonry> ${PROJECT_SOURCE_DIR})

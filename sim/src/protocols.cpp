@@ -25,10 +25,14 @@ double vertex_penetration(const gen::Block& a, const gen::Block& b) {
     n.normalize();
     planes.emplace_back(n, n.dot(b.vertices.row(f[0]).transpose()));
   }
+  // a's vertices pulled 5 % toward its vertex mean: neighbours that share faces, edges or caps
+  // exactly stay outside, real overlaps come inside
+  const Eigen::RowVector3d c = a.vertices.colwise().mean();
   double worst = -INFINITY;
   for (Eigen::Index v = 0; v < a.vertices.rows(); ++v) {
+    const Eigen::Vector3d x = (c + 0.95 * (a.vertices.row(v) - c)).transpose();
     double inside = INFINITY;
-    for (const auto& [n, d] : planes) inside = std::min(inside, d - n.dot(a.vertices.row(v).transpose()));
+    for (const auto& [n, d] : planes) inside = std::min(inside, d - n.dot(x));
     worst = std::max(worst, inside);
   }
   return worst;

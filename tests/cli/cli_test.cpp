@@ -175,6 +175,56 @@ TEST(Cli, HeightmapTarget) {
   EXPECT_LT(rep["max_height_error"].get<double>(), 0.05);
 }
 
+// masonry simulate: bad input is rejected with its code, no output; verdicts and hashes.
+struct SimBad {
+  std::string name, sets;
+  int code;
+  std::string must_mention;
+};
+void PrintTo(const SimBad& c, std::ostream* os) { *os << c.name; }
+class SimulateBadInput : public ::testing::TestWithParam<SimBad> {};
+TEST_P(SimulateBadInput, ErrorCodeNoOutput) {
+  const SimBad c = GetParam();
+  const fs::path out = fresh_dir("sim-bad-" + c.name);
+  const RunResult r = run("simulate " + masonry::test::scene_path("arch.json") + " --out " + out.string() + " -q " + c.sets);
+  EXPECT_EQ(r.code, c.code) << r.output;
+  EXPECT_NE(r.output.find(c.must_mention), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+}
+INSTANTIATE_TEST_SUITE_P(
+    Cases, SimulateBadInput,
+    ::testing::Values(SimBad{"time_step", "--set simulation.time_step=0", masonry::kExitInvalidInput, "/simulation/time_step"},
+                      SimBad{"friction", "--set simulation.friction=-0.2", masonry::kExitInvalidInput, "/simulation/friction"},
+                      SimBad{"thickness", "--set assembly.arch.thickness=-1", masonry::kExitInvalidInput, "/assembly/arch/thickness"},
+                      SimBad{"preset", "--set simulation.preset=fastest", masonry::kExitInvalidInput, "/simulation/preset"},
+                      SimBad{"no_assembly", "--set assembly=null", masonry::kExitInvalidInput, "/assembly"},
+                      SimBad{"block", "--protocol point-load --block 99", masonry::kExitInvalidInput, "out of range"}),
+    [](const auto& param_info) { return param_info.param.name; });
+
+TEST(Simulate, TargetSceneNeedsBlocks) {
+  const fs::path out = fresh_dir("sim-target");
+  const RunResult r = run("simulate " + masonry::test::data_path("scenes/base.json") + " --out " + out.string());
+  EXPECT_EQ(r.code, masonry::kExitInvalidInput);
+  EXPECT_NE(r.output.find("/assembly"), std::string::npos) << r.output;
+}
+
+TEST(Simulate, VerdictsExitCodesAndDeterminism) {
+  const std::string scene = masonry::test::scene_path("arch.json");
+  const fs::path a = fresh_dir("sim-a"), b = fresh_dir("sim-b"), thin = fresh_dir("sim-thin");
+  const std::string small = " -q --set assembly.arch.blocks=10 --set simulation.settle=2";
+  ASSERT_EQ(run("simulate " + scene + " --out " + a.string() + small).code, 0);
+  ASSERT_EQ(run("simulate " + scene + " --out " + b.string() + small).code, 0);
+  const auto ra = nlohmann::json::parse(slurp(a / "report.json")), rb = nlohmann::json::parse(slurp(b / "report.json"));
+  EXPECT_TRUE(ra["stable"].get<bool>());
+  EXPECT_EQ(ra["release"]["state_hash"], rb["release"]["state_hash"]);
+  for (const char* k : {"stable", "max_displacement", "collapse_load_factor", "critical_tilt_factor", "time_simulation_s", "blocks"})
+    EXPECT_TRUE(ra.contains(k)) << k;
+  const RunResult t = run("simulate " + scene + " --out " + thin.string() + small +
+                          " --set assembly.arch.thickness=0.06 --fail-on-collapse");
+  EXPECT_EQ(t.code, masonry::kExitCollapsed) << t.output;
+  EXPECT_FALSE(nlohmann::json::parse(slurp(thin / "report.json"))["stable"].get<bool>());
+}
+
 TEST(Cli, OutputsAreDeterministic) {
   const fs::path a = fresh_dir("det-a"), b = fresh_dir("det-b");
   const std::string scene = masonry::test::data_path("scenes/base.json");

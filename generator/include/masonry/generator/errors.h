@@ -32,6 +32,7 @@ enum ExitCode : int {
   kExitIo = 4,            // IoError
   kExitSolver = 5,        // SolverError
   kExitStrict = 6,        // --strict and the result is not a converged self-supporting network
+  kExitCollapsed = 7,     // --fail-on-collapse and the structure did not stand
 };
 
 }  // namespace masonry

@@ -1,0 +1,28 @@
+#pragma once
+// Scene files with an `assembly` key (instead of `target`): the validation assemblies that
+// sim/ builds itself, plus the `simulation` settings. Documented in scenes/README.md.
+#include <string>
+#include <vector>
+
+#include "masonry/sim/protocols.h"
+
+namespace masonry::sim {
+
+struct AssemblyScene {
+  std::string name;
+  std::string kind;         // arch | barrel | incline | stack
+  Assembly assembly;
+  SimSettings settings;
+  std::string protocol = "formwork";  // default protocol of `masonry simulate`
+  int load_block = -1;
+  std::vector<std::string> warnings;
+};
+
+/// True when the scene JSON text has an `assembly` key.
+bool has_assembly(const std::string& json_text);
+
+/// Parses the scene (after --set overrides). \throws masonry::InvalidInput naming `path` and
+/// the JSON path ("scene.json: /assembly/arch/thickness: must be > 0").
+AssemblyScene parse_assembly_scene(const std::string& json_text, const std::string& path);
+
+}  // namespace masonry::sim
