@@ -27,9 +27,11 @@ find_package(muparser REQUIRED CONFIG)
 find_package(SuiteSparse REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
+pkg_check_modules(CLP REQUIRED IMPORTED_TARGET clp)
 
 add_subdirectory(generator)
 add_subdirectory(sim)
+add_subdirectory(verify)
 add_subdirectory(cli)
 
 if(MASONRY_BUILD_TESTS)

@@ -2,3 +2,7 @@ add_executable(bench_tna bench_tna.cpp)
 target_compile_definitions(bench_tna PRIVATE MASONRY_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 target_link_libraries(bench_tna PRIVATE masonry::generator benchmark::benchmark)
 masonry_set_warnings(bench_tna)
+
+add_executable(bench_sim bench_sim.cpp)
+target_link_libraries(bench_sim PRIVATE masonry::sim nlohmann_json::nlohmann_json)
+masonry_set_warnings(bench_sim)

@@ -8,3 +8,5 @@ machine="$(nproc)core-$(uname -m)"
 mkdir -p "benchmarks/results/$machine"
 ./build/benchmarks/bench_tna --benchmark_repetitions="${REPS:-3}" --benchmark_report_aggregates_only=true \
   --benchmark_out="benchmarks/results/$machine/bench_tna.json" --benchmark_out_format=json "$@"
+cmake --build build -j 2 --target bench_sim
+./build/benchmarks/bench_sim "benchmarks/results/$machine" ${SIM_QUICK:+--quick}

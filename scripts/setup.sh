@@ -6,7 +6,7 @@ packages=(
   libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev libboost-dev
   libsuitesparse-dev libmuparser-dev libassimp-dev libpng-dev
   nlohmann-json3-dev libcli11-dev libtinygltf-dev
-  libbullet-dev libbullet-extras-dev
+  libbullet-dev libbullet-extras-dev coinor-libclp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )
 command -v node > /dev/null 2>&1 || packages+=(nodejs npm)  # glTF validator tests

@@ -1,0 +1,123 @@
+// Static verifier against analytic truth (limit analysis): incline (slides at tan θ = μ), tipping
+// under a horizontal body force (λ = b/h), sliding (λ = μ cos(π/m) of the inscribed pyramid),
+// the harmonic stack limit, the 20-voussoir arch's minimum thickness (theory t/R = 0.1075).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "masonry/sim/assemblies.h"
+#include "masonry/verify/rbe.h"
+
+namespace masonry::verify {
+namespace {
+
+RbeResult run(const gen::BlockAssembly& a, LoadPattern p, int block = -1) {
+  return solve_rbe(a, find_interfaces(a), p, block);
+}
+
+TEST(Interfaces, ArchHasJointsAndSpringings) {
+  sim::ArchParams p;
+  const auto a = sim::make_arch(p);
+  const auto I = find_interfaces(a);
+  ASSERT_EQ(I.size(), 21u);  // 19 joints + 2 springings on the ground
+  for (const auto& f : I) EXPECT_NEAR(f.area, p.thickness * p.depth, 1e-9);
+}
+
+TEST(Interfaces, StackOverlapsArePartial) {
+  sim::StackParams p;
+  const auto a = sim::make_stack(p);
+  const auto I = find_interfaces(a);
+  ASSERT_EQ(I.size(), 4u);
+  // the top block overlaps the one below by L - L/2 = L/2 (times f); area = overlap x depth
+  double top = 0;
+  for (const auto& f : I)
+    if (f.a == 3 || f.b == 3) top = f.area;
+  EXPECT_NEAR(top, (p.length - p.overhang_fraction * p.length / 2) * p.depth, 1e-9);
+}
+
+// The inscribed m-sided pyramid is conservative: the incline holds up to atan(μ cos(π/m)) at
+// worst and never beyond atan(μ); with 64 sides the band shrinks to 0.05°.
+TEST(Rbe, InclineSlidesAtFrictionAngle) {
+  const double mu = 0.6, tc = std::atan(mu) * 180 / M_PI;
+  sim::InclineParams p;
+  p.angle_deg = std::atan(mu * std::cos(M_PI / 8)) * 180 / M_PI - 0.2;
+  EXPECT_TRUE(run(sim::make_incline(p, mu), LoadPattern::None).feasible);
+  p.angle_deg = tc + 0.2;
+  const RbeResult r = run(sim::make_incline(p, mu), LoadPattern::None);
+  EXPECT_FALSE(r.feasible);
+  EXPECT_GT(r.tension_needed, 0.0);
+  RbeOptions fine;
+  fine.pyramid_sides = 64;
+  p.angle_deg = tc - 0.2;
+  const auto a = sim::make_incline(p, mu);
+  EXPECT_TRUE(solve_rbe(a, find_interfaces(a), LoadPattern::None, -1, fine).feasible);
+}
+
+TEST(Rbe, TippingLoadFactorIsWidthOverHeight) {
+  sim::InclineParams p;
+  p.angle_deg = 0;
+  p.width = 0.1;
+  p.height = 0.4;
+  const RbeResult r = run(sim::make_incline(p, 0.8), LoadPattern::Horizontal);
+  EXPECT_EQ(r.status, "collapse_load");
+  EXPECT_NEAR(r.load_factor, 0.25, 1e-9);
+  EXPECT_GE(r.hinges, 1);
+}
+
+TEST(Rbe, SlidingLoadFactorIsInscribedFriction) {
+  sim::InclineParams p;
+  p.angle_deg = 0;
+  p.width = 0.4;
+  p.height = 0.1;
+  const RbeResult r = run(sim::make_incline(p, 0.5), LoadPattern::Horizontal);
+  EXPECT_NEAR(r.load_factor, 0.5 * std::cos(M_PI / 8), 1e-9);
+  EXPECT_GE(r.sliding, 1);
+}
+
+TEST(Rbe, HarmonicStackLimit) {
+  sim::StackParams p;
+  p.overhang_fraction = 0.99;
+  EXPECT_TRUE(run(sim::make_stack(p), LoadPattern::None).feasible);
+  p.overhang_fraction = 1.01;
+  EXPECT_FALSE(run(sim::make_stack(p), LoadPattern::None).feasible);
+}
+
+// Milankovitch / Heyman minimum thickness of a semicircular arch under self-weight: t/R =
+// 0.1075 (continuous, radial joints). 20 polygonal voussoirs (chord intrados, finely sampled
+// extrados) land within 0.5 % of it.
+TEST(Rbe, ArchMinimumThickness) {
+  sim::ArchParams p;
+  p.extrados_samples = 16;
+  p.thickness = 0.1075 * 1.005;
+  EXPECT_TRUE(run(sim::make_arch(p), LoadPattern::None).feasible);
+  p.thickness = 0.1075 * 0.99;
+  const RbeResult r = run(sim::make_arch(p), LoadPattern::None);
+  EXPECT_FALSE(r.feasible);
+  EXPECT_GT(r.tension_needed, 0.0);
+}
+
+TEST(Rbe, ArchLoadFactorsAreFiniteAndMonotone) {
+  sim::ArchParams p;
+  p.thickness = 0.15;
+  const RbeResult a = run(sim::make_arch(p), LoadPattern::PointLoad);
+  p.thickness = 0.2;
+  const RbeResult b = run(sim::make_arch(p), LoadPattern::PointLoad);
+  EXPECT_EQ(a.status, "collapse_load");
+  EXPECT_GT(a.load_factor, 0.0);
+  EXPECT_GT(b.load_factor, a.load_factor) << "a thicker arch carries more";
+  EXPECT_GE(a.hinges, 3) << "a mechanism needs hinges";
+}
+
+TEST(Rbe, BadInput) {
+  sim::ArchParams p;
+  auto a = sim::make_arch(p);
+  EXPECT_THROW(solve_rbe(a, {}, LoadPattern::None), std::invalid_argument);  // nothing touches
+  auto far = a;
+  for (auto& b : far.blocks) b.vertices.col(2).array() += 5.0;  // floating: only joints, no support
+  const auto I = find_interfaces(far);
+  EXPECT_EQ(I.size(), 19u);
+  EXPECT_THROW(solve_rbe(far, I, LoadPattern::None), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace masonry::verify
