@@ -6,3 +6,7 @@ masonry_set_warnings(bench_tna)
 add_executable(bench_sim bench_sim.cpp)
 target_link_libraries(bench_sim PRIVATE masonry::sim nlohmann_json::nlohmann_json)
 masonry_set_warnings(bench_sim)
+
+add_executable(bench_verify bench_verify.cpp)
+target_link_libraries(bench_verify PRIVATE masonry::sim masonry::verify nlohmann_json::nlohmann_json)
+masonry_set_warnings(bench_verify)

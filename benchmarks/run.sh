@@ -10,3 +10,5 @@ mkdir -p "benchmarks/results/$machine"
   --benchmark_out="benchmarks/results/$machine/bench_tna.json" --benchmark_out_format=json "$@"
 cmake --build build -j 2 --target bench_sim
 ./build/benchmarks/bench_sim "benchmarks/results/$machine" ${SIM_QUICK:+--quick}
+cmake --build build -j 2 --target bench_verify
+./build/benchmarks/bench_verify "benchmarks/results/$machine"

@@ -1,5 +1,5 @@
-add_executable(masonry main.cpp cmd_fit.cpp cmd_simulate.cpp)
+add_executable(masonry main.cpp cmd_fit.cpp cmd_simulate.cpp cmd_verify.cpp)
 target_compile_definitions(masonry PRIVATE MASONRY_VERSION="${PROJECT_VERSION}")
-target_link_libraries(masonry PRIVATE masonry::generator masonry::sim CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(masonry PRIVATE masonry::generator masonry::sim masonry::verify CLI11::CLI11 nlohmann_json::nlohmann_json)
 masonry_set_warnings(masonry)
 set_target_properties(masonry PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -11,6 +11,7 @@
 #include "masonry/generator/scene.h"
 #include "masonry/sim/assembly_scene.h"
 #include "masonry/sim/recording_io.h"
+#include "masonry/verify/rbe.h"
 
 namespace masonry::cli {
 namespace {
@@ -114,6 +115,22 @@ int run_simulate(const SimArgs& a) {
   }
   wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r["time_simulation_s"] = wall;
+  // the static verdict next to the dynamic one (independent check, milliseconds)
+  try {
+    const auto pattern = protocol == "formwork" ? verify::LoadPattern::None
+                         : protocol == "point-load" ? verify::LoadPattern::PointLoad
+                                                    : verify::LoadPattern::Horizontal;
+    const auto ifs = verify::find_interfaces(sc.assembly);
+    const auto st = verify::solve_rbe(sc.assembly, ifs, pattern, block >= 0 ? block : sc.assembly.load_block);
+    r["static_equilibrium"] = st.feasible;
+    r["static_load_factor"] = pattern == verify::LoadPattern::None ? Json(nullptr) : Json(st.load_factor);
+    r["static_status"] = st.status;
+    r["time_verify_s"] = st.solve_s;
+  } catch (const std::exception& e) {
+    r["static_equilibrium"] = nullptr;
+    r["static_load_factor"] = nullptr;
+    sc.warnings.push_back(std::string("static verifier: ") + e.what());
+  }
   r["settings"] = {{"time_step_s", sc.settings.world.time_step_s},
                    {"solver_iterations", sc.settings.world.solver_iterations},
                    {"friction", sc.assembly.friction},

@@ -225,6 +225,25 @@ TEST(Simulate, VerdictsExitCodesAndDeterminism) {
   EXPECT_FALSE(nlohmann::json::parse(slurp(thin / "report.json"))["stable"].get<bool>());
 }
 
+TEST(Verify, ArchVerdictsAndLoadFactor) {
+  const std::string scene = masonry::test::scene_path("arch.json");
+  const fs::path ok = fresh_dir("verify-ok"), thin = fresh_dir("verify-thin"), load = fresh_dir("verify-load");
+  ASSERT_EQ(run("verify " + scene + " --out " + ok.string() + " -q").code, 0);
+  EXPECT_TRUE(nlohmann::json::parse(slurp(ok / "report.json"))["static_equilibrium"].get<bool>());
+  EXPECT_TRUE(fs::exists(ok / "equilibrium.svg"));
+  const RunResult t = run("verify " + scene + " --out " + thin.string() + " -q --set assembly.arch.thickness=0.09 --fail-on-infeasible");
+  EXPECT_EQ(t.code, masonry::kExitCollapsed);
+  const auto rt = nlohmann::json::parse(slurp(thin / "report.json"));
+  EXPECT_FALSE(rt["static_equilibrium"].get<bool>());
+  EXPECT_GT(rt["tension_needed"].get<double>(), 0.0);
+  ASSERT_EQ(run("verify " + scene + " --out " + load.string() + " -q --load point:5").code, 0);
+  const auto rl = nlohmann::json::parse(slurp(load / "report.json"));
+  EXPECT_GT(rl["static_load_factor"].get<double>(), 0.0);
+  EXPECT_GE(rl["hinges"].get<int>(), 3);
+  EXPECT_EQ(run("verify " + scene + " --out " + fresh_dir("verify-bad").string() + " --load point:99").code,
+            masonry::kExitInvalidInput);
+}
+
 TEST(Cli, OutputsAreDeterministic) {
   const fs::path a = fresh_dir("det-a"), b = fresh_dir("det-b");
   const std::string scene = masonry::test::data_path("scenes/base.json");

@@ -269,11 +269,10 @@ RbeResult solve_rbe(const gen::BlockAssembly& as, const std::vector<Interface>& 
       boundary = std::min(boundary, (p + t * (q - p) - F.centre_of_pressure).norm());
     }
     F.hinge = fsum > 0 && boundary <= 1e-6 * std::sqrt(f.area);
-    for (size_t k = 0; k < f.polygon.size(); ++k) {
-      const int c0 = first[I] + 4 * static_cast<int>(k);
-      const double fn = x[c0] * W, fu = x[c0 + 1] * W, fv = x[c0 + 2] * W;
-      if (fn > tol && std::hypot(fu, fv) >= as.friction * std::cos(M_PI / o.pyramid_sides) * fn - tol) F.sliding = true;
-    }
+    // sliding: the interface's resultant shear at the (inscribed) friction limit; per-vertex
+    // limits are not a mechanism (a basic LP solution spreads shear arbitrarily)
+    const double shear = (F.resultant - F.resultant.dot(f.normal) * f.normal).norm();
+    F.sliding = fsum > tol && shear >= as.friction * std::cos(M_PI / o.pyramid_sides) * fsum * (1 - 1e-6);
     res.hinges += F.hinge;
     res.sliding += F.sliding;
     res.forces.push_back(F);

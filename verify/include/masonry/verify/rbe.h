@@ -45,7 +45,7 @@ struct InterfaceForce {
   double normal_N = 0.0;
   double eccentricity = 0.0;        // |centre of pressure - polygon centroid| / sqrt(area)
   bool hinge = false;               // centre of pressure on the interface boundary (opening)
-  bool sliding = false;             // friction at its limit at some vertex
+  bool sliding = false;             // resultant shear at the friction limit of the interface
 };
 
 struct RbeResult {
