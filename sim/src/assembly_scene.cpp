@@ -85,7 +85,7 @@ AssemblyScene parse_assembly_scene(const std::string& text, const std::string& p
   r.known(sim, "/simulation",
           {"preset", "friction", "time_step", "iterations", "gravity_ramp", "ramp_damping", "settle", "formwork_lower",
            "formwork_strike", "collapse_displacement", "load_rate", "max_load_factor", "tilt_rate", "max_tilt",
-           "sleeping", "margin", "friction_anchors", "protocol", "load_block", "sample_rate"});
+           "sleeping", "margin", "friction_anchors", "protocol", "load_block", "sample_rate", "quasi_static_release"});
   try {
     sc.settings = preset(r.str(sim, "preset", "/simulation", "screening"));
   } catch (const std::invalid_argument& e) {
@@ -110,6 +110,7 @@ AssemblyScene parse_assembly_scene(const std::string& text, const std::string& p
   s.world.sleeping = r.boolean(sim, "sleeping", P, s.world.sleeping);
   s.world.margin_m = r.num(sim, "margin", P, s.world.margin_m, 0.0, 1.0);
   s.world.friction_anchors = r.boolean(sim, "friction_anchors", P, s.world.friction_anchors);
+  s.quasi_static_release = r.boolean(sim, "quasi_static_release", P, s.quasi_static_release);
   sc.protocol = r.str(sim, "protocol", P, sc.protocol);
   if (sc.protocol != "formwork" && sc.protocol != "point-load" && sc.protocol != "tilt")
     r.fail("/simulation/protocol", "expected formwork, point-load or tilt");

@@ -154,7 +154,11 @@ StabilityReport release(Scene& sc, const SimSettings& s, Recording* rec) {
   sc.start_recording(rec);
   const Eigen::Vector3d g(0, 0, -sc.g);
   const double threshold = s.collapse_displacement * sc.L;
-  // 1. gravity ramp on the formwork, damped
+  // 1. gravity ramp on the formwork (or, quasi-static release, without it), damped
+  if (s.quasi_static_release) {
+    for (auto id : sc.formwork) sc.world.remove(id);
+    sc.formwork.clear();
+  }
   sc.world.set_damping(s.ramp_damping, s.ramp_damping);
   double t = run_for(sc, s, s.gravity_ramp_s, rec, [&](double tt) { sc.world.set_gravity(g * smoothstep(tt / s.gravity_ramp_s)); },
                      [] { return false; });

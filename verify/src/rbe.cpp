@@ -144,66 +144,54 @@ RbeResult solve_rbe(const gen::BlockAssembly& as, const std::vector<Interface>& 
     if (load_block < 0) load_block = as.load_block >= 0 ? as.load_block : nb / 2;
     if (load_block >= nb) throw std::invalid_argument("load block out of range");
   }
-  // columns: per interface vertex (f_n, f_u, f_v, t) [t: tension slack], then λ
+  // Columns: per interface vertex, m generators α_j >= 0 of the inscribed friction pyramid
+  // (force α_j (n + μ (cos φ_j u + sin φ_j v)), edges on the Coulomb cone) and a tension slack
+  // t >= 0 (force -t n, off unless self-weight is infeasible); then λ. Rows: 6 per block
+  // (forces / W, moments / (W L)) — the generator form keeps the LP small (no friction rows).
+  const int m = o.pyramid_sides, per = m + 1;
   std::vector<int> first(ifs.size());
   int ncol = 0;
-  for (size_t I = 0; I < ifs.size(); ++I) first[I] = ncol, ncol += 4 * static_cast<int>(ifs[I].polygon.size());
+  for (size_t I = 0; I < ifs.size(); ++I) first[I] = ncol, ncol += per * static_cast<int>(ifs[I].polygon.size());
   const int lam = ncol++;
   std::vector<int> ri, ci;
   std::vector<double> val, rlo, rhi;
-  int nrow = 0;
   auto add = [&](int r, int c, double v) {
     if (v != 0.0) ri.push_back(r), ci.push_back(c), val.push_back(v);
   };
-  // equilibrium: 6 rows per block (forces / W, moments / (W L))
   for (int i = 0; i < nb; ++i) {
-    Eigen::Vector3d rhs_f(0, 0, weight[i] / W);  // Σ F + λ P = -G = +w ẑ
-    for (int k = 0; k < 3; ++k) rlo.push_back(rhs_f[k]), rhi.push_back(rhs_f[k]);
-    for (int k = 0; k < 3; ++k) rlo.push_back(0.0), rhi.push_back(0.0);
+    const double rhs[6] = {0, 0, weight[i] / W, 0, 0, 0};  // Σ F + λ P = -G = +w ẑ; Σ M = 0
+    for (double v : rhs) rlo.push_back(v), rhi.push_back(v);
   }
-  nrow = 6 * nb;
+  const int nrow = 6 * nb;
+  std::vector<Eigen::Vector3d> gen_dir(per);
   for (size_t I = 0; I < ifs.size(); ++I) {
     const Interface& f = ifs[I];
+    for (int j = 0; j < m; ++j) {
+      const double phi = 2 * M_PI * j / m;
+      gen_dir[j] = f.normal + as.friction * (std::cos(phi) * f.u + std::sin(phi) * f.v);
+    }
+    gen_dir[m] = -f.normal;
     for (size_t k = 0; k < f.polygon.size(); ++k) {
-      const int c0 = first[I] + 4 * static_cast<int>(k);
-      const Eigen::Vector3d dirs[4] = {f.normal, f.u, f.v, -f.normal};
+      const int c0 = first[I] + per * static_cast<int>(k);
       for (int side = 0; side < 2; ++side) {
         const int blk = side == 0 ? f.a : f.b;
         if (blk < 0) continue;  // support
         const double sgn = side == 0 ? 1.0 : -1.0;
         const Eigen::Vector3d arm = (f.polygon[k] - centroid[blk]) / L;
-        for (int d = 0; d < 4; ++d) {
-          const Eigen::Vector3d F = sgn * dirs[d];
+        for (int d = 0; d < per; ++d) {
+          const Eigen::Vector3d F = sgn * gen_dir[d];
           const Eigen::Vector3d M = arm.cross(F);
           for (int r = 0; r < 3; ++r) add(6 * blk + r, c0 + d, F[r]), add(6 * blk + 3 + r, c0 + d, M[r]);
         }
       }
-      // friction pyramid, inscribed: d_j . f_t <= μ cos(π/m) f_n
-      const int m = o.pyramid_sides;
-      for (int j = 0; j < m; ++j) {
-        const double phi = 2 * M_PI * j / m;
-        add(nrow, c0 + 1, std::cos(phi));
-        add(nrow, c0 + 2, std::sin(phi));
-        add(nrow, c0 + 0, -as.friction * std::cos(M_PI / m));
-        rlo.push_back(-COIN_DBL_MAX), rhi.push_back(0.0);
-        ++nrow;
-      }
     }
   }
-  // load pattern on λ
   if (pattern == LoadPattern::PointLoad) add(6 * load_block + 2, lam, -1.0);  // downward, λ W
   if (pattern == LoadPattern::Horizontal)
     for (int i = 0; i < nb; ++i) add(6 * i + 0, lam, weight[i] / W);
-  std::vector<double> clo(ncol), chi(ncol), obj(ncol, 0.0);
+  std::vector<double> clo(ncol, 0.0), chi(ncol, COIN_DBL_MAX), obj(ncol, 0.0);
   for (size_t I = 0; I < ifs.size(); ++I)
-    for (size_t k = 0; k < ifs[I].polygon.size(); ++k) {
-      const int c0 = first[I] + 4 * static_cast<int>(k);
-      clo[c0] = 0, chi[c0] = COIN_DBL_MAX;
-      clo[c0 + 1] = -COIN_DBL_MAX, chi[c0 + 1] = COIN_DBL_MAX;
-      clo[c0 + 2] = -COIN_DBL_MAX, chi[c0 + 2] = COIN_DBL_MAX;
-      clo[c0 + 3] = 0, chi[c0 + 3] = 0;  // tension off in the first solve
-    }
-  clo[lam] = 0;
+    for (size_t k = 0; k < ifs[I].polygon.size(); ++k) chi[first[I] + per * static_cast<int>(k) + m] = 0.0;  // no tension
   chi[lam] = pattern == LoadPattern::None ? 0.0 : o.max_load_factor;
   obj[lam] = -1.0;  // maximise λ
   res.variables = ncol;
@@ -213,7 +201,7 @@ RbeResult solve_rbe(const gen::BlockAssembly& as, const std::vector<Interface>& 
     M.setDimensions(nrow, ncol);
     model.setLogLevel(0);
     model.loadProblem(M, clo.data(), chi.data(), obj.data(), rlo.data(), rhi.data());
-    model.initialSolve();
+    model.dual();  // (measured: primal, barrier, sprint and initialSolve were no faster here)
     return model.status();
   };
   ClpSimplex model;
@@ -224,9 +212,9 @@ RbeResult solve_rbe(const gen::BlockAssembly& as, const std::vector<Interface>& 
     std::fill(obj.begin(), obj.end(), 0.0);
     for (size_t I = 0; I < ifs.size(); ++I)
       for (size_t k = 0; k < ifs[I].polygon.size(); ++k) {
-        const int c0 = first[I] + 4 * static_cast<int>(k);
-        chi[c0 + 3] = COIN_DBL_MAX;
-        obj[c0 + 3] = 1.0;
+        const int c = first[I] + per * static_cast<int>(k) + m;
+        chi[c] = COIN_DBL_MAX;
+        obj[c] = 1.0;
       }
     chi[lam] = 0.0;
     ClpSimplex slack;
@@ -246,21 +234,26 @@ RbeResult solve_rbe(const gen::BlockAssembly& as, const std::vector<Interface>& 
   const double* x = model.primalColumnSolution();
   for (size_t I = 0; I < ifs.size(); ++I) {
     const Interface& f = ifs[I];
+    for (int j = 0; j < m; ++j) {
+      const double phi = 2 * M_PI * j / m;
+      gen_dir[j] = f.normal + as.friction * (std::cos(phi) * f.u + std::sin(phi) * f.v);
+    }
+    gen_dir[m] = -f.normal;
     InterfaceForce F;
-    double fmax = 0, fsum = 0;
+    double fsum = 0;
     Eigen::Vector3d cp = Eigen::Vector3d::Zero();
     for (size_t k = 0; k < f.polygon.size(); ++k) {
-      const int c0 = first[I] + 4 * static_cast<int>(k);
-      const double fn = (x[c0] - x[c0 + 3]) * W;
-      F.resultant += fn * f.normal + x[c0 + 1] * W * f.u + x[c0 + 2] * W * f.v;
+      const int c0 = first[I] + per * static_cast<int>(k);
+      Eigen::Vector3d fk = Eigen::Vector3d::Zero();
+      for (int d = 0; d < per; ++d) fk += x[c0 + d] * W * gen_dir[d];
+      F.resultant += fk;
+      const double fn = fk.dot(f.normal);
       fsum += fn;
-      fmax = std::max(fmax, std::abs(fn));
       cp += fn * f.polygon[k];
     }
     F.normal_N = fsum;
     F.centre_of_pressure = std::abs(fsum) > 0 ? Eigen::Vector3d(cp / fsum) : f.centroid;
     F.eccentricity = (F.centre_of_pressure - f.centroid).norm() / std::sqrt(f.area);
-    const double tol = o.limit_tolerance * std::max(fmax, 1e-300);
     // hinge: the centre of pressure sits on the interface boundary (the joint opens about it)
     double boundary = INFINITY;
     for (size_t k = 0; k < f.polygon.size(); ++k) {
@@ -272,7 +265,7 @@ RbeResult solve_rbe(const gen::BlockAssembly& as, const std::vector<Interface>& 
     // sliding: the interface's resultant shear at the (inscribed) friction limit; per-vertex
     // limits are not a mechanism (a basic LP solution spreads shear arbitrarily)
     const double shear = (F.resultant - F.resultant.dot(f.normal) * f.normal).norm();
-    F.sliding = fsum > tol && shear >= as.friction * std::cos(M_PI / o.pyramid_sides) * fsum * (1 - 1e-6);
+    F.sliding = fsum > 0 && shear >= as.friction * std::cos(M_PI / o.pyramid_sides) * fsum * (1 - 1e-6);
     res.hinges += F.hinge;
     res.sliding += F.sliding;
     res.forces.push_back(F);

@@ -19,6 +19,11 @@ struct SimSettings {
   double formwork_lower_s = 0.0;           // ... over this time (0: removed instantly, the default:
                                            // a slow strike let arches follow the wedges, see notes)
   double settle_s = 6.0;                   // after removal (>= 30 sqrt(L/g) for verification)
+  bool quasi_static_release = true;        // default: formwork taken away before the gravity ramp,
+                                           // the slow damped ramp is the release (an infinitely slow
+                                           // strike; notes/bullet.md recipe). false: blocks settle on
+                                           // the formwork wedges, which are then struck (a dynamic
+                                           // release: +6 ... +10 % on the arch's critical thickness)
   double collapse_displacement = 0.01;     // a block moving more than this x L = collapse
   double load_rate = 0.05;                 // point load: fraction of the weight per second
   double max_load_factor = 3.0;

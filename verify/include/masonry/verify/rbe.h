@@ -34,7 +34,7 @@ enum class LoadPattern {
 };
 
 struct RbeOptions {
-  int pyramid_sides = 8;            // friction pyramid inscribed in the Coulomb cone
+  int pyramid_sides = 8;            // edges of the friction pyramid, on the Coulomb cone (inscribed)
   double max_load_factor = 1e3;     // bound on λ (reported as "unbounded" when reached)
   double limit_tolerance = 1e-7;    // relative: vertex force ~ 0 (hinge) / friction at its limit
 };
