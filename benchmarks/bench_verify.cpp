@@ -71,10 +71,9 @@ int main(int argc, char** argv) {
        << " (reference preset) |\n";
     rows.push_back({{"case", "incline"}, {"angle_deg", th}, {"lp_feasible", st.feasible}, {"bullet_stands", r.stable}});
   }
-  md << "\nDisagreements are listed in the `agree` column. Bullet needs a thicker arch than limit analysis\n"
-     << "(contact margins and the dynamic release; see benchmarks/results/*/sim_critical_thickness.json), so\n"
-     << "near the limit (t/R 0.105–0.115) the LP says \"stands\" while Bullet may collapse. Above it, the\n"
-     << "point-load factors agree within a few per cent.\n";
+  md << "\nRows where the verdicts differ are marked **no** in the `agree` column: there the dynamic\n"
+     << "release (contact margins, time step) decides; compare the critical thicknesses in\n"
+     << "sim_critical_thickness.json (Bullet) with the LP's 0.1070–0.1080.\n";
   // speed against block count: barrel vaults
   Json speed = Json::array();
   md << "\nVerdict speed (self-weight feasibility, barrel vaults, μ = 0.8):\n\n| blocks | interfaces | LP variables | time [s] | verdict |\n|---|---|---|---|---|\n";

@@ -150,6 +150,12 @@ int run_simulate(const SimArgs& a) {
     out.write("sequence.csv", sim::recording_csv(rec));
     out.write("sequence.json", sim::recording_json(rec));
     out.write("collapse.glb", sim::recording_glb(sc.assembly, rec));
+    const auto frames = sim::recording_png_frames(sc.assembly, rec, 6);
+    for (size_t k = 0; k < frames.size(); ++k) {
+      char name[32];
+      std::snprintf(name, sizeof name, "frame_%02zu.png", k);
+      out.write(name, frames[k]);
+    }
   }
   out.commit();
   return a.fail_on_collapse && collapsed ? kExitCollapsed : kExitOk;

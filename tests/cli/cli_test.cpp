@@ -244,6 +244,25 @@ TEST(Verify, ArchVerdictsAndLoadFactor) {
             masonry::kExitInvalidInput);
 }
 
+TEST(Run, AssemblySceneGivesBothVerdicts) {
+  const fs::path out = fresh_dir("run-arch");
+  const RunResult r = run("run " + masonry::test::scene_path("arch.json") + " --out " + out.string() +
+                          " -q --set simulation.load_rate=0.3");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto rep = nlohmann::json::parse(slurp(out / "report.json"));
+  EXPECT_TRUE(rep["stable"].get<bool>());
+  EXPECT_TRUE(rep["static_equilibrium"].get<bool>());
+  // Bullet's measured collapse load and the LP's limit load agree within 10 %
+  EXPECT_NEAR(rep["collapse_load_factor"].get<double>(), rep["static_load_factor"].get<double>(),
+              0.1 * rep["static_load_factor"].get<double>());
+  for (const char* f : {"collapse.glb", "sequence.csv", "equilibrium.svg", "frame_00.png", "frame_05.png"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  const fs::path none = fresh_dir("run-target");
+  EXPECT_EQ(run("run " + masonry::test::data_path("scenes/base.json") + " --out " + none.string()).code,
+            masonry::kExitInvalidInput);
+  EXPECT_FALSE(fs::exists(none));
+}
+
 TEST(Cli, OutputsAreDeterministic) {
   const fs::path a = fresh_dir("det-a"), b = fresh_dir("det-b");
   const std::string scene = masonry::test::data_path("scenes/base.json");

@@ -147,8 +147,9 @@ RbeResult solve_rbe(const gen::BlockAssembly& as, const std::vector<Interface>& 
   // Columns: per interface vertex, m generators α_j >= 0 of the inscribed friction pyramid
   // (force α_j (n + μ (cos φ_j u + sin φ_j v)), edges on the Coulomb cone) and a tension slack
   // t >= 0 (force -t n, off unless self-weight is infeasible); then λ. Rows: 6 per block
-  // (forces / W, moments / (W L)) — the generator form keeps the LP small (no friction rows).
+  // (forces / mean block weight, moments / (that x L)) — the generator form keeps the LP small (no friction rows).
   const int m = o.pyramid_sides, per = m + 1;
+  const double unit = W / nb;  // force unit: the mean block weight (rows of order 1)
   std::vector<int> first(ifs.size());
   int ncol = 0;
   for (size_t I = 0; I < ifs.size(); ++I) first[I] = ncol, ncol += per * static_cast<int>(ifs[I].polygon.size());
@@ -159,7 +160,7 @@ RbeResult solve_rbe(const gen::BlockAssembly& as, const std::vector<Interface>& 
     if (v != 0.0) ri.push_back(r), ci.push_back(c), val.push_back(v);
   };
   for (int i = 0; i < nb; ++i) {
-    const double rhs[6] = {0, 0, weight[i] / W, 0, 0, 0};  // Σ F + λ P = -G = +w ẑ; Σ M = 0
+    const double rhs[6] = {0, 0, weight[i] / unit, 0, 0, 0};  // Σ F + λ P = -G = +w ẑ; Σ M = 0
     for (double v : rhs) rlo.push_back(v), rhi.push_back(v);
   }
   const int nrow = 6 * nb;
@@ -186,9 +187,9 @@ RbeResult solve_rbe(const gen::BlockAssembly& as, const std::vector<Interface>& 
       }
     }
   }
-  if (pattern == LoadPattern::PointLoad) add(6 * load_block + 2, lam, -1.0);  // downward, λ W
+  if (pattern == LoadPattern::PointLoad) add(6 * load_block + 2, lam, -W / unit);  // downward, λ W
   if (pattern == LoadPattern::Horizontal)
-    for (int i = 0; i < nb; ++i) add(6 * i + 0, lam, weight[i] / W);
+    for (int i = 0; i < nb; ++i) add(6 * i + 0, lam, weight[i] / unit);
   std::vector<double> clo(ncol, 0.0), chi(ncol, COIN_DBL_MAX), obj(ncol, 0.0);
   for (size_t I = 0; I < ifs.size(); ++I)
     for (size_t k = 0; k < ifs[I].polygon.size(); ++k) chi[first[I] + per * static_cast<int>(k) + m] = 0.0;  // no tension
@@ -219,7 +220,7 @@ RbeResult solve_rbe(const gen::BlockAssembly& as, const std::vector<Interface>& 
     chi[lam] = 0.0;
     ClpSimplex slack;
     if (solve(slack) != 0) throw std::runtime_error("CLP: the tension-slack problem failed");
-    res.tension_needed = slack.objectiveValue();
+    res.tension_needed = slack.objectiveValue() * unit / W;
     model = slack;
   } else if (status == 0) {
     res.feasible = true;
@@ -245,7 +246,7 @@ RbeResult solve_rbe(const gen::BlockAssembly& as, const std::vector<Interface>& 
     for (size_t k = 0; k < f.polygon.size(); ++k) {
       const int c0 = first[I] + per * static_cast<int>(k);
       Eigen::Vector3d fk = Eigen::Vector3d::Zero();
-      for (int d = 0; d < per; ++d) fk += x[c0 + d] * W * gen_dir[d];
+      for (int d = 0; d < per; ++d) fk += x[c0 + d] * unit * gen_dir[d];
       F.resultant += fk;
       const double fn = fk.dot(f.normal);
       fsum += fn;
