@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "commands.h"
+#include "common.h"
 #include "masonry/generator/errors.h"
 #include "masonry/generator/output.h"
 #include "masonry/generator/scene.h"
@@ -26,16 +27,10 @@ struct RunArgs {
 };
 
 int run_all(const RunArgs& a) {
-  std::ifstream in(a.scene);
-  if (!in) throw IoError(a.scene + ": cannot open scene file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string text = gen::apply_overrides(ss.str(), a.sets, a.scene);
-  if (!sim::has_assembly(text))
-    throw InvalidInput(a.scene + ": run on a target scene needs the blocks stage, not available yet: use `masonry fit` "
-                                 "for the thrust network, or an assembly scene");
-  sim::AssemblyScene sc = sim::parse_assembly_scene(text, a.scene);
-  for (const auto& w : sc.warnings) std::cerr << a.scene << ": warning: " << w << "\n";
+  sim::AssemblyScene sc = load_assembly_scene(
+      a.scene, a.sets,
+      "run on a target scene needs the blocks stage, not available yet: use `masonry fit` for the thrust network, or an "
+      "assembly scene");
   auto log = [&](const std::string& s) {
     if (!a.quiet) std::cerr << "[masonry run] " << s << "\n";
   };
@@ -84,12 +79,7 @@ int run_all(const RunArgs& a) {
   out.write("sequence.csv", sim::recording_csv(rec));
   out.write("collapse.glb", sim::recording_glb(sc.assembly, rec));
   out.write("equilibrium.svg", verify::rbe_svg(sc.assembly, ifs, sl, sc.name + " (point load)"));
-  const auto frames = sim::recording_png_frames(sc.assembly, rec, 6);
-  for (size_t k = 0; k < frames.size(); ++k) {
-    char name[32];
-    std::snprintf(name, sizeof name, "frame_%02zu.png", k);
-    out.write(name, frames[k]);
-  }
+  write_frames(out, sc.assembly, rec);
   out.commit();
   return a.fail_on_collapse && !lr.release.stable ? kExitCollapsed : kExitOk;
 }

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "commands.h"
+#include "common.h"
 #include "masonry/generator/errors.h"
 #include "masonry/generator/output.h"
 #include "masonry/generator/scene.h"
@@ -42,18 +43,11 @@ Json stability_json(const sim::StabilityReport& r) {
 }
 
 int run_simulate(const SimArgs& a) {
-  std::ifstream in(a.scene);
-  if (!in) throw IoError(a.scene + ": cannot open scene file");
-  std::stringstream ss;
-  ss << in.rdbuf();
   std::vector<std::string> sets = a.sets;
   if (!a.preset.empty()) sets.push_back("simulation.preset=" + a.preset);
-  const std::string text = gen::apply_overrides(ss.str(), sets, a.scene);
-  if (!sim::has_assembly(text))
-    throw InvalidInput(a.scene + ": /assembly: missing; simulating a fitted target needs its blocks (the blocks "
-                                 "stage is not available yet): use an assembly scene");
-  sim::AssemblyScene sc = sim::parse_assembly_scene(text, a.scene);
-  for (const auto& w : sc.warnings) std::cerr << a.scene << ": warning: " << w << "\n";
+  sim::AssemblyScene sc = load_assembly_scene(a.scene, sets,
+                                              "/assembly: missing; simulating a fitted target needs its blocks (the "
+                                              "blocks stage is not available yet): use an assembly scene");
   const std::string protocol = a.protocol.empty() ? sc.protocol : a.protocol;
   const int block = a.block >= 0 ? a.block : sc.load_block;
   if (block >= static_cast<int>(sc.assembly.blocks.size()))
@@ -150,12 +144,7 @@ int run_simulate(const SimArgs& a) {
     out.write("sequence.csv", sim::recording_csv(rec));
     out.write("sequence.json", sim::recording_json(rec));
     out.write("collapse.glb", sim::recording_glb(sc.assembly, rec));
-    const auto frames = sim::recording_png_frames(sc.assembly, rec, 6);
-    for (size_t k = 0; k < frames.size(); ++k) {
-      char name[32];
-      std::snprintf(name, sizeof name, "frame_%02zu.png", k);
-      out.write(name, frames[k]);
-    }
+    write_frames(out, sc.assembly, rec);
   }
   out.commit();
   return a.fail_on_collapse && collapsed ? kExitCollapsed : kExitOk;

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "commands.h"
+#include "common.h"
 #include "masonry/generator/errors.h"
 #include "masonry/generator/output.h"
 #include "masonry/generator/scene.h"
@@ -24,15 +25,8 @@ struct VerifyArgs {
 };
 
 int run_verify(const VerifyArgs& a) {
-  std::ifstream in(a.scene);
-  if (!in) throw IoError(a.scene + ": cannot open scene file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string text = gen::apply_overrides(ss.str(), a.sets, a.scene);
-  if (!sim::has_assembly(text))
-    throw InvalidInput(a.scene + ": /assembly: missing; verifying a fitted target needs its blocks (not available yet)");
-  const sim::AssemblyScene sc = sim::parse_assembly_scene(text, a.scene);
-  for (const auto& w : sc.warnings) std::cerr << a.scene << ": warning: " << w << "\n";
+  const sim::AssemblyScene sc = load_assembly_scene(
+      a.scene, a.sets, "/assembly: missing; verifying a fitted target needs its blocks (not available yet)");
   verify::LoadPattern pattern = verify::LoadPattern::None;
   int block = sc.load_block;
   if (a.load == "tilt") {

@@ -1,0 +1,19 @@
+#pragma once
+// Helpers shared by the subcommands.
+#include <string>
+#include <vector>
+
+#include "masonry/generator/output.h"
+#include "masonry/sim/assembly_scene.h"
+
+namespace masonry::cli {
+
+/// Reads an assembly scene with `--set` overrides; prints its warnings. `without_assembly`
+/// completes the error for a scene that has none. \throws IoError, InvalidInput.
+sim::AssemblyScene load_assembly_scene(const std::string& path, const std::vector<std::string>& sets,
+                                       const std::string& without_assembly);
+
+/// Writes frame_00.png ... (6 frames) of a recording.
+void write_frames(gen::AtomicOutputDir& out, const sim::Assembly& a, const sim::Recording& rec);
+
+}  // namespace masonry::cli
