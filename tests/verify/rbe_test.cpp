@@ -119,6 +119,9 @@ TEST(Rbe, BadInput) {
   const auto I = find_interfaces(far);
   EXPECT_EQ(I.size(), 19u);
   EXPECT_THROW(solve_rbe(far, I, LoadPattern::None), std::invalid_argument);
+  auto warped = a;  // one vertex pushed off its faces' planes: non-planar interfaces
+  warped.blocks[3].vertices(0, 1) += 0.01;
+  EXPECT_THROW(find_interfaces(warped), std::invalid_argument);
 }
 
 }  // namespace

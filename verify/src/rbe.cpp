@@ -17,7 +17,7 @@ struct Face {
   std::vector<Eigen::Vector3d> poly;
 };
 
-std::vector<Face> faces_of(const gen::Block& b) {
+std::vector<Face> faces_of(const gen::Block& b, double planar_tol) {
   std::vector<Face> out;
   for (const auto& f : b.faces) {
     Face F;
@@ -31,6 +31,10 @@ std::vector<Face> faces_of(const gen::Block& b) {
     if (n.norm() <= 0) throw std::invalid_argument("degenerate face (zero area)");
     F.n = n.normalized();
     F.c = c / static_cast<double>(f.size());
+    for (const auto& p : F.poly)
+      if (std::abs(F.n.dot(p - F.c)) > planar_tol)
+        throw std::invalid_argument("a face is not planar (a vertex lies " + std::to_string(std::abs(F.n.dot(p - F.c))) +
+                                    " m off its plane)");
     out.push_back(std::move(F));
   }
   return out;
@@ -81,7 +85,12 @@ std::vector<Interface> find_interfaces(const gen::BlockAssembly& as, double tol)
   for (size_t i = 0; i < bodies.size(); ++i) {
     if (i < as.blocks.size() && !gen::is_convex(*bodies[i], 1e-6))
       throw std::invalid_argument("block " + std::to_string(i) + " is not convex");
-    faces.push_back(faces_of(*bodies[i]));
+    try {
+      faces.push_back(faces_of(*bodies[i], std::max(dist, 1e-9 * L)));
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument((i < as.blocks.size() ? "block " + std::to_string(i) : "support " + std::to_string(i - as.blocks.size())) +
+                                  ": " + e.what());
+    }
     boxes.push_back(box_of(*bodies[i]));
   }
   std::vector<Interface> out;
