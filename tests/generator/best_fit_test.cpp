@@ -62,6 +62,38 @@ TEST(BestFit, ProjectedParaboloidIsExact) {
   EXPECT_NEAR(net.w.mean(), o.rho_N_per_m2, 1e-9 * o.rho_N_per_m2);
 }
 
+// notes/tna.md: spherical caps are exactly self-supporting only up to ~51.8° half-angle, so a
+// near-hemisphere (89°) cannot be fitted as closely as a 40° cap on the same grid: its best fit
+// stays self-supporting (Err at round-off) but far from the target (measured: RMS 7.7e-4 vs
+// 1.0e-5 of the diagonal, max 1.6e-3 vs 3.0e-5).
+TEST(BestFit, HemisphereIsNotSelfSupporting) {
+  auto fit = [](double cap_deg, double& rms, double& err) {
+    Domain d;
+    const double a = std::sin(cap_deg * M_PI / 180);
+    for (int k = 0; k < 32; ++k) d.outer.emplace_back(a * std::cos(2 * M_PI * k / 32), a * std::sin(2 * M_PI * k / 32));
+    FormDiagram f = make_grid_form_diagram(d, 20, 20, {{SupportSpec::Kind::BoundaryOuter, {}}});
+    const auto H = make_expression_field("sqrt(max(0, 1 - x^2 - y^2)) - " + std::to_string(std::cos(cap_deg * M_PI / 180)));
+    for (int v = 0; v < f.vertices.rows(); ++v)
+      if (f.supported[v]) f.support_z[v] = H->height(f.vertices(v, 0), f.vertices(v, 1));
+    const TnaTopology t = prepare_form_diagram(f, "cap");
+    BestFitOptions o;
+    o.max_iterations = 3000;
+    const ThrustNetwork net = fit_thrust_network(f, t, *H, o);
+    EXPECT_TRUE(net.self_supporting);
+    const double diag = bounding_box_diagonal(net.form, net.z);
+    rms = std::sqrt(net.final_energy / t.unsupported.size()) / diag;
+    err = max_relative_residual(net.form, net.z, net.w, net.loads, t);
+  };
+  double rms40 = 0, rms89 = 0, err40 = 1, err89 = 1;
+  fit(40, rms40, err40);
+  fit(89, rms89, err89);
+  EXPECT_LT(err40, 1e-10);
+  EXPECT_LT(err89, 1e-10);
+  EXPECT_LT(rms40, 2e-5);
+  EXPECT_GT(rms89, 10 * rms40);
+  EXPECT_GT(rms89, 2e-4);
+}
+
 struct FitCase {
   const char* name;
   const char* expr;
