@@ -211,7 +211,8 @@ RbeResult solve_rbe(const gen::BlockAssembly& as, const std::vector<Interface>& 
     M.setDimensions(nrow, ncol);
     model.setLogLevel(0);
     model.loadProblem(M, clo.data(), chi.data(), obj.data(), rlo.data(), rhi.data());
-    model.dual();  // (measured: primal, barrier, sprint and initialSolve were no faster here)
+    model.scaling(0);  // rows are already of order 1; CLP's scaling cost 1.3-1.8x here
+    model.dual();  // (measured: primal, barrier, sprint, initialSolve, Dantzig pricing no faster)
     return model.status();
   };
   ClpSimplex model;
