@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
+#include <tuple>
 
 namespace masonry::sim {
 namespace {
@@ -249,6 +250,31 @@ StabilityReport run_formwork_removal(const Assembly& a, const SimSettings& s, Re
   return release(sc, s, rec);
 }
 
+namespace {
+
+// After a standing release: displacements re-measured from the settled state, λ ramped at
+// `rate` up to `cap` with `apply(λ)` before each step, until a block moves by the collapse
+// displacement. Returns {collapsed, λ at collapse (or cap)}.
+template <class Apply>
+std::pair<bool, double> ramp_until_collapse(Scene& sc, const SimSettings& s, double rate, double cap, Recording* rec,
+                                            Apply apply) {
+  for (size_t b = 0; b < sc.blocks.size(); ++b) sc.x0[b] = sc.world.state(sc.blocks[b]).position;
+  const double threshold = s.collapse_displacement * sc.L;
+  double lambda = 0.0;
+  run_for(sc, s, cap / rate, rec,
+          [&](double tt) {
+            lambda = rate * tt;
+            apply(lambda);
+          },
+          [&] { return sc.max_disp() > threshold; });
+  const bool collapsed = sc.max_disp() > threshold;
+  return {collapsed, collapsed ? lambda : cap};
+}
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+}  // namespace
+
 LoadReport run_point_load(const Assembly& a, const SimSettings& s, int block, Recording* rec) {
   validate(s);
   const auto t0 = Clock::now();
@@ -259,24 +285,14 @@ LoadReport run_point_load(const Assembly& a, const SimSettings& s, int block, Re
   r.release = release(sc, s, rec);
   if (!r.release.stable) {
     r.collapsed = true;
-    r.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
-    return r;
+  } else {
+    std::tie(r.collapsed, r.collapse_load_factor) =
+        ramp_until_collapse(sc, s, s.load_rate, s.max_load_factor, rec, [&](double lambda) {
+          sc.world.apply_force(sc.blocks[r.block], Eigen::Vector3d(0, 0, -lambda * sc.weight));
+        });
+    r.collapse_load_N = r.collapse_load_factor * r.release.total_weight_N;
   }
-  // displacement measured from the settled state
-  for (size_t b = 0; b < sc.blocks.size(); ++b) sc.x0[b] = sc.world.state(sc.blocks[b]).position;
-  const double threshold = s.collapse_displacement * sc.L;
-  double lambda = 0.0;
-  const double duration = s.max_load_factor / s.load_rate;
-  run_for(sc, s, duration, rec,
-          [&](double tt) {
-            lambda = s.load_rate * tt;
-            sc.world.apply_force(sc.blocks[r.block], Eigen::Vector3d(0, 0, -lambda * sc.weight));
-          },
-          [&] { return sc.max_disp() > threshold; });
-  r.collapsed = sc.max_disp() > threshold;
-  r.collapse_load_factor = r.collapsed ? lambda : s.max_load_factor;
-  r.collapse_load_N = r.collapse_load_factor * r.release.total_weight_N;
-  r.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  r.wall_s = seconds_since(t0);
   return r;
 }
 
@@ -288,21 +304,11 @@ TiltReport run_tilt(const Assembly& a, const SimSettings& s, Recording* rec) {
   r.release = release(sc, s, rec);
   if (!r.release.stable) {
     r.collapsed = true;
-    r.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
-    return r;
+  } else {
+    std::tie(r.collapsed, r.critical_tilt_factor) = ramp_until_collapse(
+        sc, s, s.tilt_rate, s.max_tilt, rec, [&](double lambda) { sc.world.set_gravity(Eigen::Vector3d(lambda * sc.g, 0, -sc.g)); });
   }
-  for (size_t b = 0; b < sc.blocks.size(); ++b) sc.x0[b] = sc.world.state(sc.blocks[b]).position;
-  const double threshold = s.collapse_displacement * sc.L;
-  double lambda = 0.0;
-  run_for(sc, s, s.max_tilt / s.tilt_rate, rec,
-          [&](double tt) {
-            lambda = s.tilt_rate * tt;
-            sc.world.set_gravity(Eigen::Vector3d(lambda * sc.g, 0, -sc.g));
-          },
-          [&] { return sc.max_disp() > threshold; });
-  r.collapsed = sc.max_disp() > threshold;
-  r.critical_tilt_factor = r.collapsed ? lambda : s.max_tilt;
-  r.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  r.wall_s = seconds_since(t0);
   return r;
 }
 

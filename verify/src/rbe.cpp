@@ -174,13 +174,17 @@ RbeResult solve_rbe(const gen::BlockAssembly& as, const std::vector<Interface>& 
   }
   const int nrow = 6 * nb;
   std::vector<Eigen::Vector3d> gen_dir(per);
-  for (size_t I = 0; I < ifs.size(); ++I) {
-    const Interface& f = ifs[I];
+  // the m pyramid edges (on the Coulomb cone) and the tension direction of interface f
+  auto generators = [&](const Interface& f) {
     for (int j = 0; j < m; ++j) {
       const double phi = 2 * M_PI * j / m;
       gen_dir[j] = f.normal + as.friction * (std::cos(phi) * f.u + std::sin(phi) * f.v);
     }
     gen_dir[m] = -f.normal;
+  };
+  for (size_t I = 0; I < ifs.size(); ++I) {
+    const Interface& f = ifs[I];
+    generators(f);
     for (size_t k = 0; k < f.polygon.size(); ++k) {
       const int c0 = first[I] + per * static_cast<int>(k);
       for (int side = 0; side < 2; ++side) {
@@ -245,11 +249,7 @@ RbeResult solve_rbe(const gen::BlockAssembly& as, const std::vector<Interface>& 
   const double* x = model.primalColumnSolution();
   for (size_t I = 0; I < ifs.size(); ++I) {
     const Interface& f = ifs[I];
-    for (int j = 0; j < m; ++j) {
-      const double phi = 2 * M_PI * j / m;
-      gen_dir[j] = f.normal + as.friction * (std::cos(phi) * f.u + std::sin(phi) * f.v);
-    }
-    gen_dir[m] = -f.normal;
+    generators(f);
     InterfaceForce F;
     double fsum = 0;
     Eigen::Vector3d cp = Eigen::Vector3d::Zero();
