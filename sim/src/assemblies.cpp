@@ -32,6 +32,16 @@ gen::Block ground(double half_x, double y0, double y1, double thickness) {
   return gen::box_block({-half_x, y0, -thickness}, {half_x, y1, 0.0});
 }
 
+Assembly empty_assembly(const char* name, double friction, double density, double length, double span) {
+  Assembly as;
+  as.name = name;
+  as.friction = friction;
+  as.density_kg_m3 = density;
+  as.characteristic_length_m = length;
+  as.span_m = span;
+  return as;
+}
+
 }  // namespace
 
 double harmonic(int n) {
@@ -43,12 +53,7 @@ double harmonic(int n) {
 Assembly make_arch(const ArchParams& p, double friction, double density) {
   if (p.blocks < 2 || !(p.radius > 0) || !(p.thickness > 0) || !(p.depth > 0) || p.thickness >= 2 * p.radius)
     throw std::invalid_argument("arch: need blocks >= 2, radius > 0, 0 < thickness < 2 radius, depth > 0");
-  Assembly as;
-  as.name = "arch";
-  as.friction = friction;
-  as.density_kg_m3 = density;
-  as.characteristic_length_m = p.radius;
-  as.span_m = 2 * p.radius;
+  Assembly as = empty_assembly("arch", friction, density, p.radius, 2 * p.radius);
   std::vector<double> joints;
   for (int k = 0; k <= p.blocks; ++k) joints.push_back(M_PI * k / p.blocks);
   add_ring(as, joints, p.radius, p.thickness, 0.0, p.depth, std::max(1, p.extrados_samples));
@@ -60,12 +65,7 @@ Assembly make_arch(const ArchParams& p, double friction, double density) {
 Assembly make_barrel(const BarrelParams& p, double friction, double density) {
   if (p.blocks < 2 || p.rings < 1 || !(p.radius > 0) || !(p.thickness > 0) || !(p.ring_depth > 0))
     throw std::invalid_argument("barrel: need blocks >= 2, rings >= 1, positive sizes");
-  Assembly as;
-  as.name = "barrel";
-  as.friction = friction;
-  as.density_kg_m3 = density;
-  as.characteristic_length_m = p.radius;
-  as.span_m = 2 * p.radius;
+  Assembly as = empty_assembly("barrel", friction, density, p.radius, 2 * p.radius);
   for (int r = 0; r < p.rings; ++r) {
     std::vector<double> joints = {0.0};  // odd rings: half voussoirs at the springings
     for (int k = (r % 2 ? 0 : 1); k < p.blocks; ++k) joints.push_back(M_PI * (k + (r % 2 ? 0.5 : 0.0)) / p.blocks);
@@ -80,12 +80,7 @@ Assembly make_barrel(const BarrelParams& p, double friction, double density) {
 Assembly make_incline(const InclineParams& p, double friction, double density) {
   if (!(p.width > 0) || !(p.height > 0) || !(p.depth > 0) || p.angle_deg < 0 || p.angle_deg >= 89)
     throw std::invalid_argument("incline: need positive sizes and 0 <= angle < 89 degrees");
-  Assembly as;
-  as.name = "incline";
-  as.friction = friction;
-  as.density_kg_m3 = density;
-  as.characteristic_length_m = std::max(p.width, p.height);
-  as.span_m = p.width;
+  Assembly as = empty_assembly("incline", friction, density, std::max(p.width, p.height), p.width);
   const double th = p.angle_deg * M_PI / 180.0;
   auto rotate = [&](gen::Block b) {  // slope rises toward +x
     for (Eigen::Index v = 0; v < b.vertices.rows(); ++v) {
@@ -105,12 +100,7 @@ Assembly make_incline(const InclineParams& p, double friction, double density) {
 Assembly make_stack(const StackParams& p, double friction, double density) {
   if (p.blocks < 1 || !(p.length > 0) || !(p.height > 0) || !(p.depth > 0) || !(p.overhang_fraction >= 0))
     throw std::invalid_argument("stack: need blocks >= 1, positive sizes, overhang_fraction >= 0");
-  Assembly as;
-  as.name = "stack";
-  as.friction = friction;
-  as.density_kg_m3 = density;
-  as.characteristic_length_m = p.length;
-  as.span_m = p.length;
+  Assembly as = empty_assembly("stack", friction, density, p.length, p.length);
   // right end of block k (1 = top): x_n = f L/(2n), x_k = x_{k+1} + f L/(2k)
   std::vector<double> right(p.blocks + 2, 0.0);
   right[p.blocks] = p.overhang_fraction * p.length / (2.0 * p.blocks);
