@@ -11,6 +11,14 @@ add_library(masonry_generator
   src/scene.cpp
   src/output.cpp
   src/blocks.cpp
+  src/domain_mesh_cgal.cpp
+  src/curvature_cgal.cpp
+  src/flow.cpp
+  src/cross_field.cpp
+  src/remesh.cpp
+  src/remesh_cgal.cpp
+  src/form_generate.cpp
+  src/form_svg.cpp
 )
 add_library(masonry::generator ALIAS masonry_generator)
 target_include_directories(masonry_generator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE src)
