@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "common.h"
 #include "masonry/generator/errors.h"
 #include "masonry/generator/metrics.h"
 #include "masonry/generator/output.h"
@@ -125,7 +126,10 @@ int run_fit(const FitArgs& a) {
                   {"finish_s", net.time_finish_s},
                   {"metrics_s", t_metrics},
                   {"total_s", seconds_since(t_start)}};
+  if (pf.generated) r["form_diagram"] = generated_form_report(*pf.generated);
   r["warnings"] = scene.warnings;
+  if (pf.generated)
+    for (const auto& w : pf.generated->warnings) r["warnings"].push_back(w);
 
   AtomicOutputDir out(a.out);
   out.write("thrust.obj", thrust_obj(final_form, net));

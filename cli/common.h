@@ -1,8 +1,10 @@
 #pragma once
 // Helpers shared by the subcommands.
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
+#include "masonry/generator/form_generate.h"
 #include "masonry/generator/output.h"
 #include "masonry/sim/assembly_scene.h"
 
@@ -15,5 +17,8 @@ sim::AssemblyScene load_assembly_scene(const std::string& path, const std::vecto
 
 /// Writes frame_00.png ... (6 frames) of a recording.
 void write_frames(gen::AtomicOutputDir& out, const sim::Assembly& a, const sim::Recording& rec);
+
+/// report.json block of a generated form diagram: mesh, field and graph metrics, stage times.
+nlohmann::ordered_json generated_form_report(const gen::GeneratedForm& g);
 
 }  // namespace masonry::cli

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("masonry ") + MASONRY_VERSION);
   app.require_subcommand(1);
   int exit_code = masonry::kExitOk;
+  masonry::cli::add_form_command(app, exit_code);
   masonry::cli::add_fit_command(app, exit_code);
   masonry::cli::add_simulate_command(app, exit_code);
   masonry::cli::add_verify_command(app, exit_code);

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <set>
 #include <unordered_map>
 
 #include "masonry/generator/errors.h"
@@ -406,6 +407,64 @@ double domain_perimeter(const Domain& d) {
   return p;
 }
 
+// Interior vertices of valence 3 with two nearly collinear edges (T-junctions left where a
+// streamline was trimmed) force zero thrust in their stem. Moving each towards the centroid of
+// its neighbours turns it into a Y that can carry compression in all three edges. Boundary,
+// curve and point vertices stay. Returns the number of vertices moved (validity is checked by
+// the caller; the move is halved until the graph is valid, or undone).
+int relax_t_junctions(FormDiagram& f, const Domain& domain, const RemeshCurves& curves, double d,
+                      double collinear_deg = 20.0) {
+  const int n = int(f.vertices.rows());
+  std::vector<std::set<int>> adj(static_cast<size_t>(n));
+  for (const auto& face : f.faces)
+    for (size_t k = 0; k < face.size(); ++k) {
+      const int a = face[k], b = face[(k + 1) % face.size()];
+      adj[size_t(a)].insert(b), adj[size_t(b)].insert(a);
+    }
+  const double tol = 1e-9 * d;
+  auto fixed = [&](const Eigen::Vector2d& p) {
+    if (boundary_distance(domain.outer, p) <= tol) return true;
+    for (const auto& h : domain.holes)
+      if (boundary_distance(h, p) <= tol) return true;
+    for (const auto& c : curves.polylines)
+      if (c.size() >= 2 && polyline_distance(c, p) <= tol) return true;
+    for (const auto& q : curves.points)
+      if ((q - p).norm() <= tol) return true;
+    return false;
+  };
+  const double cos_lim = std::cos((180.0 - collinear_deg) * M_PI / 180.0);
+  Eigen::MatrixX2d target = f.vertices;
+  int moved = 0;
+  for (int v = 0; v < n; ++v) {
+    if (adj[size_t(v)].size() != 3) continue;
+    const Eigen::Vector2d p = f.vertices.row(v);
+    if (fixed(p)) continue;
+    std::vector<Eigen::Vector2d> e;
+    Eigen::Vector2d c = Eigen::Vector2d::Zero();
+    for (int u : adj[size_t(v)]) e.push_back((f.vertices.row(u).transpose() - p).normalized()), c += f.vertices.row(u).transpose();
+    bool t = false;
+    for (int i = 0; i < 3; ++i)
+      for (int j = i + 1; j < 3; ++j) t = t || e[size_t(i)].dot(e[size_t(j)]) < cos_lim;
+    if (!t) continue;
+    target.row(v) = c / 3.0;
+    ++moved;
+  }
+  if (!moved) return 0;
+  const Eigen::MatrixX2d orig = f.vertices;
+  for (double lambda : {1.0, 0.5, 0.25}) {
+    f.vertices = orig + lambda * (target - orig);
+    FormDiagram check = f;
+    check.supported.assign(size_t(n), 1);  // validity of the embedding only
+    try {
+      prepare_form_diagram(check, "t-junction relaxation");
+      return moved;
+    } catch (const InvalidInput&) {
+    }
+  }
+  f.vertices = orig;
+  return 0;
+}
+
 }  // namespace
 
 RemeshResult remesh_field_aligned(const DomainMesh& mesh, const CrossField& field, const Domain& domain,
@@ -459,7 +518,9 @@ RemeshResult remesh_field_aligned(const DomainMesh& mesh, const CrossField& fiel
   if (!std::isfinite(best_err))
     throw InvalidInput(where + ": no valid form diagram at this resolution (" + failure +
                        "); the domain may be too thin for the requested vertex count");
+  const int relaxed = relax_t_junctions(best.form, domain, curves, best.metrics.spacing);
   RemeshMetrics m = graph_metrics(best.form, mesh, field, loc, best.metrics.spacing, corners);
+  m.t_junctions_relaxed = relaxed;
   m.crossings = best.metrics.crossings;
   m.dangling_removed = best.metrics.dangling_removed;
   m.faces_merged = best.metrics.faces_merged;

@@ -188,148 +188,147 @@ GraphExtraction extract_planar_graph(const Domain& domain, const std::vector<Pol
   for (const auto& c : keep_curves)
     if (!c.empty()) corner_pts.push_back(c.front()), corner_pts.push_back(c.back());
   const double bend_cos = std::cos(bend_keep_deg * M_PI / 180.0);
-  for (auto v = arr.vertices_begin(); v != arr.vertices_end(); ++v) {
-    v->set_data(0);
-    const Eigen::Vector2d p = dbl(v->point());
-    if (v->degree() != 2) {
-      v->set_data(1);
-      continue;
+  // Vertex data: 0 dropped, 1 kept (degree != 2, corner, curve end or bend), 2 forced.
+  for (auto v = arr.vertices_begin(); v != arr.vertices_end(); ++v) v->set_data(0);
+  auto mark = [&]() {
+    for (auto v = arr.vertices_begin(); v != arr.vertices_end(); ++v) {
+      if (v->data() == 2) continue;
+      const Eigen::Vector2d p = dbl(v->point());
+      if (v->degree() != 2) {
+        v->set_data(1);
+        continue;
+      }
+      bool keep = is_kept_point(p);
+      for (const auto& c : corner_pts) keep = keep || (c - p).norm() <= tol;
+      auto h1 = v->incident_halfedges(), h2 = std::next(h1);
+      if (h1->data() != h2->data()) keep = true;
+      const Eigen::Vector2d a = dbl(h1->source()->point()), b = dbl(h2->source()->point());
+      const Eigen::Vector2d u = (p - a).normalized(), w = (b - p).normalized();
+      // Bends are kept on constraint curves only: a bent unsupported vertex of valence 2 on a
+      // streamline would be a mechanism of the thrust network.
+      if (!keep && u.dot(w) < bend_cos && h1->data() == kCurve) keep = true;
+      v->set_data(keep ? 1 : 0);
     }
-    bool keep = is_kept_point(p);
-    for (const auto& c : corner_pts) keep = keep || (c - p).norm() <= tol;
-    auto h1 = v->incident_halfedges(), h2 = std::next(h1);
-    if (h1->data() != h2->data()) keep = true;
-    const Eigen::Vector2d a = dbl(h1->source()->point()), b = dbl(h2->source()->point());
-    const Eigen::Vector2d u = (p - a).normalized(), w = (b - p).normalized();
-    if (!keep && u.dot(w) < bend_cos && h1->data() != kBoundary) keep = true, ++out.bends_kept;
-    v->set_data(keep ? 1 : 0);
-  }
-  // Faces as loops of kept vertices; keep more vertices until every straightened face is a
-  // proper polygon and no two straightened chains cross.
-  for (int iter = 0; iter < 12; ++iter) {
+  };
+  auto canonical = [](Arr::Halfedge_handle h) { return &*h < &*h->twin() ? h : h->twin(); };
+  // Remove a streamline chain (merging its two faces), or force its most deviating vertex
+  // when the chain lies on the boundary or a constraint curve.
+  std::set<Arr::Halfedge_handle> to_remove;
+  std::vector<Arr::Vertex_handle> to_force;
+  auto fix_chain = [&](Arr::Halfedge_handle first) {
+    std::vector<Arr::Halfedge_handle> hs;
+    bool stream = true;
+    auto h = first;
+    do {
+      hs.push_back(h);
+      stream = stream && h->data() == kStream;
+      h = h->next();
+    } while (h->source()->data() == 0 && hs.size() < 1000000);
+    if (stream && inside(first->face()) && inside(first->twin()->face()) && first->face() != first->twin()->face()) {
+      for (auto e : hs) to_remove.insert(canonical(e));
+      return;
+    }
+    const Eigen::Vector2d a = dbl(first->source()->point()), b = dbl(hs.back()->target()->point());
+    Arr::Vertex_handle far;
+    double fd = -1;
+    for (size_t k = 0; k + 1 < hs.size(); ++k) {
+      const Eigen::Vector2d p = dbl(hs[k]->target()->point());
+      const double dd = (a - b).norm() > 0 ? point_segment_distance(p, a, b) : (p - a).norm();
+      if (dd > fd) fd = dd, far = hs[k]->target();
+    }
+    if (fd >= 0) to_force.push_back(far);
+  };
+  for (int iter = 0; iter < 200; ++iter) {
+    mark();
     std::map<Arr::Vertex_const_handle, int> id;
     std::vector<Eigen::Vector2d> pts;
     for (auto v = arr.vertices_begin(); v != arr.vertices_end(); ++v)
-      if (v->data() == 1 && v->degree() > 0) id[v] = int(pts.size()), pts.push_back(dbl(v->point()));
-    std::vector<std::vector<int>> faces;
-    bool changed = false;
-    // Chains between kept vertices: (start halfedge) -> straightened segment.
+      if (v->data() >= 1 && v->degree() > 0) id[v] = int(pts.size()), pts.push_back(dbl(v->point()));
     struct Chain {
       Arr::Halfedge_handle first;
       int a, b;
     };
     std::vector<Chain> chains;
-    std::set<Arr::Halfedge_const_handle> seen;
+    std::set<Arr::Halfedge_handle> seen;
+    std::vector<std::vector<int>> faces;
+    to_remove.clear();
+    to_force.clear();
     for (auto f = arr.faces_begin(); f != arr.faces_end(); ++f) {
       if (!inside(f)) continue;
+      auto c = f->outer_ccb();
+      auto s0 = c;
+      int guard = 0;
+      while (s0->source()->data() == 0 && ++guard < 1000000) ++s0;
       std::vector<int> loop;
       std::vector<Arr::Halfedge_handle> starts;
-      auto c = f->outer_ccb();
-      // start at a kept vertex
-      auto s = c;
-      int guard = 0;
-      while (s->source()->data() != 1 && ++guard < 100000) ++s;
-      auto h = s;
+      auto h = s0;
       do {
-        if (h->source()->data() == 1) loop.push_back(id.at(h->source())), starts.push_back(h);
-      } while (++h != s);
-      if (loop.size() < 3) {
-        // keep the vertex farthest from the chord of this face's longest chain
-        Arr::Vertex_handle far;
-        double fd = -1;
-        auto g = s;
-        do {
-          if (g->target()->data() != 1) {
-            const Eigen::Vector2d p = dbl(g->target()->point());
-            double dd = 0;
-            for (int k : loop) dd = std::max(dd, (p - pts[size_t(k)]).norm());
-            if (dd > fd) fd = dd, far = g->target();
-          }
-        } while (++g != s);
-        if (fd < 0) {
-          out.failure = "degenerate face";
-          return out;
-        }
-        far->set_data(1);
-        changed = true;
+        if (h->source()->data() >= 1) loop.push_back(id.at(h->source())), starts.push_back(h);
+      } while (++h != s0);
+      if (starts.empty()) starts.push_back(s0);
+      if (loop.size() < 3) {  // a lens or a loop: merge it away or keep a vertex
+        Arr::Halfedge_handle pick = starts[0];
+        for (auto st : starts)
+          if (st->data() == kStream) pick = st;
+        fix_chain(pick);
         continue;
       }
       for (size_t k = 0; k < starts.size(); ++k)
-        if (seen.insert(starts[k]).second && seen.insert(starts[k]->twin()).second)
+        if (!seen.count(canonical(starts[k]))) {
+          seen.insert(canonical(starts[k]));
           chains.push_back({starts[k], loop[k], loop[(k + 1) % loop.size()]});
+        }
       faces.push_back(loop);
     }
-    if (changed) continue;
-    // Chains that start at a kept vertex but were only seen from outside faces (boundary
-    // chains are reached from their inside face; their twins are never visited).
-    // Crossing test of the straightened chains.
-    std::vector<Seg> straight;
-    for (const auto& ch : chains) {
-      if (ch.a == ch.b) continue;
-      straight.emplace_back(EP(pts[size_t(ch.a)].x(), pts[size_t(ch.a)].y()), EP(pts[size_t(ch.b)].x(), pts[size_t(ch.b)].y()));
-    }
-    std::vector<EP> hits;
-    CGAL::compute_intersection_points(straight.begin(), straight.end(), std::back_inserter(hits), false);
-    // A chain whose two ends coincide (a loop) also needs an interior vertex.
-    bool fix = false;
-    for (const auto& ch : chains)
-      if (ch.a == ch.b) {
-        auto h = ch.first;
-        Arr::Vertex_handle far;
-        double fd = -1;
-        do {
-          const double dd = (dbl(h->target()->point()) - pts[size_t(ch.a)]).norm();
-          if (h->target()->data() != 1 && dd > fd) fd = dd, far = h->target();
-          h = h->next();
-        } while (h->source()->data() != 1);
-        if (fd >= 0) far->set_data(1), fix = true;
-      }
-    // Straightened faces must keep positive area.
-    for (size_t fi = 0; fi < faces.size(); ++fi) {
-      double a = 0;
-      const auto& L = faces[fi];
-      for (size_t k = 0; k < L.size(); ++k) {
-        const Eigen::Vector2d p = pts[size_t(L[k])], q = pts[size_t(L[(k + 1) % L.size()])];
-        a += p.x() * q.y() - p.y() * q.x();
-      }
-      if (0.5 * a <= 1e-6 * d * d) hits.push_back(EP(pts[size_t(L[0])].x(), pts[size_t(L[0])].y()));
-    }
-    if (hits.empty() && !fix) {
-      out.crossings = 0;
-      out.form.vertices.resize(Eigen::Index(pts.size()), 2);
-      for (size_t i = 0; i < pts.size(); ++i) out.form.vertices.row(Eigen::Index(i)) = pts[i];
-      out.form.faces = std::move(faces);
-      const size_t n = pts.size();
-      out.form.face_loaded.assign(out.form.faces.size(), 1);
-      out.form.supported.assign(n, 0);
-      out.form.pinned.assign(n, 0);
-      out.form.support_z = Eigen::VectorXd::Zero(Eigen::Index(n));
-      out.form.load_factor = Eigen::VectorXd::Ones(Eigen::Index(n));
-      out.ok = true;
-      return out;
-    }
-    out.crossings = int(hits.size());
-    // Keep the most deviating interior vertex of every chain near a hit.
-    for (const auto& hp : hits) {
-      const Eigen::Vector2d p = dbl(hp);
-      for (const auto& ch : chains) {
-        if (ch.a == ch.b) continue;
-        if (point_segment_distance(p, pts[size_t(ch.a)], pts[size_t(ch.b)]) > 1e-6 * d) continue;
-        auto h = ch.first;
-        Arr::Vertex_handle far;
-        double fd = -1;
-        while (h->target()->data() != 1) {
-          const double dd = point_segment_distance(dbl(h->target()->point()), pts[size_t(ch.a)], pts[size_t(ch.b)]);
-          if (dd > fd) fd = dd, far = h->target();
-          h = h->next();
+    if (to_remove.empty() && to_force.empty()) {
+      std::vector<Seg> straight;
+      for (const auto& ch : chains)
+        straight.emplace_back(EP(pts[size_t(ch.a)].x(), pts[size_t(ch.a)].y()), EP(pts[size_t(ch.b)].x(), pts[size_t(ch.b)].y()));
+      std::vector<EP> hits;
+      CGAL::compute_intersection_points(straight.begin(), straight.end(), std::back_inserter(hits), false);
+      for (size_t fi = 0; fi < faces.size(); ++fi) {  // straightened faces keep positive area
+        double a = 0;
+        const auto& L = faces[fi];
+        for (size_t k = 0; k < L.size(); ++k) {
+          const Eigen::Vector2d p = pts[size_t(L[k])], q = pts[size_t(L[(k + 1) % L.size()])];
+          a += p.x() * q.y() - p.y() * q.x();
         }
-        if (fd >= 0) far->set_data(1), fix = true;
+        if (0.5 * a <= 1e-6 * d * d) hits.push_back(EP(pts[size_t(L[0])].x(), pts[size_t(L[0])].y()));
+      }
+      if (hits.empty()) {
+        out.crossings = 0;
+        out.form.vertices.resize(Eigen::Index(pts.size()), 2);
+        for (size_t i = 0; i < pts.size(); ++i) out.form.vertices.row(Eigen::Index(i)) = pts[i];
+        out.form.faces = std::move(faces);
+        const size_t n = pts.size();
+        out.form.face_loaded.assign(out.form.faces.size(), 1);
+        out.form.supported.assign(n, 0);
+        out.form.pinned.assign(n, 0);
+        out.form.support_z = Eigen::VectorXd::Zero(Eigen::Index(n));
+        out.form.load_factor = Eigen::VectorXd::Ones(Eigen::Index(n));
+        out.ok = true;
+        return out;
+      }
+      out.crossings = int(hits.size());
+      std::set<size_t> fixed;
+      for (const auto& hp : hits) {
+        const Eigen::Vector2d p = dbl(hp);
+        for (size_t k = 0; k < chains.size(); ++k) {
+          const auto& ch = chains[k];
+          if (fixed.count(k) || point_segment_distance(p, pts[size_t(ch.a)], pts[size_t(ch.b)]) > 1e-6 * d) continue;
+          fixed.insert(k);
+          fix_chain(ch.first);
+          break;  // one chain per hit
+        }
+      }
+      if (to_remove.empty() && to_force.empty()) {
+        out.failure = "straightened graph has crossings that no chain fix removes";
+        return out;
       }
     }
-    if (!fix) {
-      out.failure = "straightened graph has crossings that keeping chain vertices does not remove";
-      return out;
-    }
+    for (auto v : to_force) v->set_data(2), ++out.bends_kept;
+    for (auto e : to_remove) arr.remove_edge(e), ++out.faces_merged;
+    if (!to_remove.empty()) prune();
   }
   out.failure = "straightening did not converge";
   return out;

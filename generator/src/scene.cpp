@@ -31,6 +31,10 @@ const std::map<std::string, std::set<std::string>>& schema() {
       {"/material", {"density", "thickness", "gravity"}},
       {"/form_diagram", {"grid", "file", "generate"}},
       {"/form_diagram/grid", {"nx", "ny", "snap_tolerance"}},
+      {"/form_diagram/generate",
+       {"vertices", "tolerance", "domain_vertices", "heuristics", "crease_angle_deg", "alpha", "omega",
+        "anticlastic_threshold", "mbo_iterations", "miq_refine"}},
+      {"/form_diagram/generate/heuristics", {"open_edges", "creases", "anticlastic"}},
       {"/fit",
        {"max_angle_deg", "beta", "reciprocal_method", "reciprocal_max_iterations", "anderson_depth", "max_iterations",
         "relative_tolerance", "patience", "move_form", "min_force_density_rel", "hausdorff_refine", "descent",
@@ -363,12 +367,41 @@ Scene parse_scene(const std::string& text, const std::string& path) {
       sc.form_kind = "file";
       sc.form_file = resolve(path, r.string(f["file"], "/form_diagram/file"));
     } else if (f.contains("generate")) {
-      r.fail("/form_diagram/generate", "generated form diagrams are not available in this version (use grid or file)");
+      sc.form_kind = "generate";
+      const Json& g = f["generate"];
+      const std::string w = "/form_diagram/generate";
+      if (!g.is_object()) r.fail(w, "expected an object");
+      auto& go = sc.generate;
+      if (g.contains("vertices")) go.target_vertices = r.integer(g["vertices"], w + "/vertices", 16, 200000);
+      if (g.contains("tolerance")) go.remesh.tolerance = r.positive(g["tolerance"], w + "/tolerance");
+      if (g.contains("domain_vertices"))
+        go.domain_vertices = r.integer(g["domain_vertices"], w + "/domain_vertices", 100, 5000000);
+      if (g.contains("heuristics")) {
+        const Json& h = g["heuristics"];
+        if (!h.is_object()) r.fail(w + "/heuristics", "expected an object");
+        if (h.contains("open_edges")) go.flow.open_edges = r.boolean(h["open_edges"], w + "/heuristics/open_edges");
+        if (h.contains("creases")) go.flow.creases = r.boolean(h["creases"], w + "/heuristics/creases");
+        if (h.contains("anticlastic")) go.flow.anticlastic = r.boolean(h["anticlastic"], w + "/heuristics/anticlastic");
+      }
+      if (g.contains("crease_angle_deg")) {
+        go.flow.crease_angle_deg = r.positive(g["crease_angle_deg"], w + "/crease_angle_deg");
+        if (go.flow.crease_angle_deg >= 90) r.fail(w + "/crease_angle_deg", "must be below 90");
+      }
+      if (g.contains("alpha")) {
+        go.flow.alpha = r.number(g["alpha"], w + "/alpha");
+        if (go.flow.alpha < 0 || go.flow.alpha >= 1) r.fail(w + "/alpha", "must be in [0, 1)");
+      }
+      if (g.contains("omega")) go.flow.omega = r.positive(g["omega"], w + "/omega");
+      if (g.contains("anticlastic_threshold"))
+        go.flow.anticlastic_threshold = r.positive(g["anticlastic_threshold"], w + "/anticlastic_threshold");
+      if (g.contains("mbo_iterations")) go.field.mbo_iterations = r.integer(g["mbo_iterations"], w + "/mbo_iterations", 0, 10000);
+      if (g.contains("miq_refine")) go.field.miq_refine = r.boolean(g["miq_refine"], w + "/miq_refine");
     } else {
       r.fail("/form_diagram", "expected one of grid, file, generate");
     }
   }
-  if (sc.form_kind == "grid" && sc.domain.outer.empty()) r.fail("/domain", "a grid form diagram needs a domain");
+  if ((sc.form_kind == "grid" || sc.form_kind == "generate") && sc.domain.outer.empty())
+    r.fail("/domain", "a " + sc.form_kind + " form diagram needs a domain");
 
   // Fit options.
   auto& fo = sc.fit;
@@ -423,6 +456,11 @@ PreparedForm build_form_diagram(const Scene& sc) {
     // explicit scene supports are added to the file's own
     const double diag = (out.form.vertices.colwise().maxCoeff() - out.form.vertices.colwise().minCoeff()).norm();
     if (!any) apply_supports(out.form, sc.supports, 1e-6 * diag);
+  } else if (sc.form_kind == "generate") {
+    if (!sc.target) throw InvalidInput(where + "/generate: needs a target surface");
+    auto g = std::make_shared<GeneratedForm>(generate_form_diagram(sc.domain, *sc.target, sc.supports, sc.generate, where + "/generate"));
+    out.form = g->form;
+    out.generated = g;
   } else {
     try {
       out.form = make_grid_form_diagram(sc.domain, sc.grid.nx, sc.grid.ny, sc.supports, sc.grid.snap_tolerance);

@@ -48,6 +48,7 @@ struct RemeshMetrics {
   int crossings = 0;               ///< after straightening (must be 0)
   int streamlines = 0;
   int dangling_removed = 0, faces_merged = 0, bends_kept = 0;
+  int t_junctions_relaxed = 0;     ///< interior T-junctions moved into Y shape
   double spacing = 0.0;            ///< d [m]
   int attempts = 0;
   double time_trace_s = 0.0, time_arrangement_s = 0.0, time_s = 0.0;

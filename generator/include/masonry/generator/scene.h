@@ -8,6 +8,7 @@
 #include "masonry/generator/best_fit.h"
 #include "masonry/generator/domain.h"
 #include "masonry/generator/form_diagram.h"
+#include "masonry/generator/form_generate.h"
 #include "masonry/generator/height_field.h"
 
 namespace masonry::gen {
@@ -34,8 +35,9 @@ struct Scene {
   std::vector<SupportSpec> supports;
   Material material;
   LoadModel loads = LoadModel::Surface;
-  std::string form_kind;                // "grid" | "file"
+  std::string form_kind;                // "grid" | "file" | "generate"
   GridSpec grid;
+  FormGenerateOptions generate;         // form_diagram.generate.*
   std::string form_file;                // resolved path
   BestFitOptions fit;                   // fit.* keys (rho filled from material)
   std::vector<std::string> warnings;    // unknown keys and automatic fixes
@@ -60,6 +62,7 @@ Scene parse_scene(const std::string& json_text, const std::string& path);
 struct PreparedForm {
   FormDiagram form;
   TnaTopology topo;
+  std::shared_ptr<const GeneratedForm> generated;  // set for form_diagram.generate
 };
 PreparedForm build_form_diagram(const Scene& scene);
 
