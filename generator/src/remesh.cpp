@@ -451,7 +451,7 @@ int relax_t_junctions(FormDiagram& f, const Domain& domain, const RemeshCurves& 
   }
   if (!moved) return 0;
   const Eigen::MatrixX2d orig = f.vertices;
-  for (double lambda : {1.0, 0.5, 0.25}) {
+  for (double lambda : {0.3, 0.15}) {  // a kink of ~11° (6°) at each former T
     f.vertices = orig + lambda * (target - orig);
     FormDiagram check = f;
     check.supported.assign(size_t(n), 1);  // validity of the embedding only

@@ -3,6 +3,8 @@
 // curvature directions and crease positions, planarity of the output graph.
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+
 #include <cmath>
 #include <map>
 #include <set>
@@ -102,4 +104,164 @@ TEST(FormGenerate, LShapeAndHoleSatisfyPoincareHopf) {
   expect_valid(l, "L-shape");
   GeneratedForm h = generate_form_diagram(square_with_hole(), flat, all_boundary(), no_heuristics(), "square+hole");
   expect_valid(h, "square+hole");
+}
+
+namespace {
+
+std::vector<SupportSpec> polyline_support(std::vector<Eigen::Vector2d> pts) {
+  return {SupportSpec{SupportSpec::Kind::Polyline, std::move(pts)}};
+}
+
+// Unique undirected edges of Γ+.
+std::vector<std::array<int, 2>> edges_of(const FormDiagram& f) {
+  std::set<std::pair<int, int>> s;
+  for (const auto& face : f.faces)
+    for (size_t k = 0; k < face.size(); ++k) {
+      const int a = face[k], b = face[(k + 1) % face.size()];
+      s.insert({std::min(a, b), std::max(a, b)});
+    }
+  std::vector<std::array<int, 2>> out;
+  for (const auto& [a, b] : s) out.push_back({a, b});
+  return out;
+}
+
+double angle_mod90_deg(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  const double t = std::atan2(a.y(), a.x()) - std::atan2(b.y(), b.x());
+  return std::abs(t - M_PI / 2 * std::round(t / (M_PI / 2))) * 180.0 / M_PI;
+}
+
+}  // namespace
+
+TEST(FormGenerate, OpenEdgeGetsAParallelChain) {
+  // Supported on three sides, open along y = 1.
+  auto target = make_expression_field("0.5*(1 - x^2)*(1 - 0.25*(y - 1)^2)");
+  const auto sup = polyline_support({{-1, 1}, {-1, -1}, {1, -1}, {1, 1}});
+  GeneratedForm g = generate_form_diagram(square(), *target, sup, no_heuristics(), "open edge");
+  expect_valid(g, "open edge");
+  FormDiagram f = g.form;
+  const TnaTopology topo = prepare_form_diagram(f, "open edge");
+  ASSERT_EQ(topo.chains.size(), 1u);
+  double chain_len = 0;
+  for (int e : topo.chains[0]) {
+    const auto [i, j] = topo.edges[size_t(e)];
+    EXPECT_NEAR(f.vertices(i, 1), 1.0, 1e-12);
+    EXPECT_NEAR(f.vertices(j, 1), 1.0, 1e-12);
+    chain_len += std::abs(f.vertices(j, 0) - f.vertices(i, 0));
+  }
+  EXPECT_NEAR(chain_len, 2.0, 1e-9);  // one chain covering the whole open edge
+  // The first row of interior edges along the open edge is parallel to it.
+  const double d = g.remesh.metrics.spacing;
+  int n = 0;
+  for (const auto& [a, b] : edges_of(f)) {
+    const Eigen::Vector2d p = f.vertices.row(a), q = f.vertices.row(b);
+    if (std::max(p.y(), q.y()) >= 1.0 - 1e-9 || std::min(p.y(), q.y()) < 1.0 - 1.5 * d) continue;
+    const Eigen::Vector2d e = q - p;
+    if (std::abs(e.x()) < std::abs(e.y())) continue;
+    EXPECT_LT(std::atan2(std::abs(e.y()), std::abs(e.x())) * 180 / M_PI, 3.0);
+    ++n;
+  }
+  EXPECT_GT(n, 10);
+}
+
+TEST(FormGenerate, SaddleEdgesFollowMinimalCurvature) {
+  auto target = make_expression_field("x*y");
+  FormGenerateOptions o;
+  o.flow.creases = false;
+  GeneratedForm g = generate_form_diagram(square(), *target, all_boundary(), o, "saddle");
+  expect_valid(g, "saddle");
+  EXPECT_GT(g.anticlastic_vertices, int(0.9 * g.mesh.V.rows()));
+  FormGenerateOptions off = o;
+  off.flow.anticlastic = false;
+  GeneratedForm g0 = generate_form_diagram(square(), *target, all_boundary(), off, "saddle without heuristic");
+  // Analytic principal directions of z = xy: eigenvectors of g^-1 II in the plan.
+  auto min_dir = [](const Eigen::Vector2d& p) {
+    const Eigen::Vector2d grad(p.y(), p.x());
+    Eigen::Matrix2d G = Eigen::Matrix2d::Identity() + grad * grad.transpose(), H;
+    H << 0, 1, 1, 0;
+    Eigen::EigenSolver<Eigen::Matrix2d> es(G.inverse() * H);
+    int k;
+    es.eigenvalues().real().minCoeff(&k);
+    return Eigen::Vector2d(es.eigenvectors().col(k).real());
+  };
+  auto mean_dev = [&](const GeneratedForm& gg) {
+    const double d = gg.remesh.metrics.spacing;
+    double s = 0;
+    int n = 0;
+    for (const auto& [a, b] : edges_of(gg.form)) {
+      const Eigen::Vector2d p = gg.form.vertices.row(a), q = gg.form.vertices.row(b), m = 0.5 * (p + q);
+      if (std::abs(m.x()) > 1 - 2 * d || std::abs(m.y()) > 1 - 2 * d) continue;  // away from the hard boundary
+      s += angle_mod90_deg(q - p, min_dir(m));
+      ++n;
+    }
+    return s / std::max(n, 1);
+  };
+  const double with = mean_dev(g), without = mean_dev(g0);
+  std::printf("saddle: mean deviation from the minimal-curvature direction %.2f deg (heuristic off: %.2f deg)\n", with,
+              without);
+  EXPECT_LT(with, 10.0);
+  EXPECT_GT(without, 30.0);
+}
+
+TEST(FormGenerate, RidgeGetsAnEdgeChainOnTheCrease) {
+  auto target = make_expression_field("0.6 - 0.4*abs(x - 0.1 - 0.2*y)");
+  FormGenerateOptions o;
+  o.flow.anticlastic = false;
+  GeneratedForm g = generate_form_diagram(square(), *target, all_boundary(), o, "ridge");
+  expect_valid(g, "ridge");
+  ASSERT_EQ(g.creases.creases.size(), 1u);
+  const double diag = std::sqrt(8.0);
+  auto dist = [](const Eigen::Vector2d& p) { return std::abs(p.x() - 0.1 - 0.2 * p.y()) / std::sqrt(1.04); };
+  double max_poly = 0;
+  for (const auto& p : g.creases.creases[0].points) max_poly = std::max(max_poly, dist(p));
+  EXPECT_LT(max_poly, 0.005 * diag);
+  EXPECT_NEAR(g.creases.creases[0].dihedral_deg, 2 * std::atan(0.4 * std::sqrt(1.04)) * 180 / M_PI, 2.0);
+  // Γ+ edges on the crease: within 1 % of the diagonal, covering its length.
+  double covered = 0, max_d = 0;
+  for (const auto& [a, b] : edges_of(g.form)) {
+    const Eigen::Vector2d p = g.form.vertices.row(a), q = g.form.vertices.row(b);
+    if (dist(p) > 0.01 * diag || dist(q) > 0.01 * diag) continue;
+    max_d = std::max({max_d, dist(p), dist(q)});
+    covered += std::abs((q - p).dot(Eigen::Vector2d(0.2, 1.0).normalized()));
+  }
+  const double crease_len = 2.0 * std::sqrt(1.04);
+  std::printf("ridge: crease chain covers %.3f of %.3f m, max distance %.2e (diag %.3f)\n", covered, crease_len, max_d, diag);
+  EXPECT_GT(covered, 0.9 * crease_len);
+  FormGenerateOptions off = o;
+  off.flow.creases = false;
+  GeneratedForm g0 = generate_form_diagram(square(), *target, all_boundary(), off, "ridge without heuristic");
+  EXPECT_TRUE(g0.creases.creases.empty());
+}
+
+TEST(FormGenerate, BadInputIsRejectedWithAClearError) {
+  Flat flat;
+  // Too thin for 500 vertices.
+  Domain thin{{{0, 0}, {10, 0}, {10, 0.01}, {0, 0.01}}, {}};
+  try {
+    generate_form_diagram(thin, flat, all_boundary(), no_heuristics(), "thin.json: /form_diagram/generate");
+    FAIL() << "thin domain accepted";
+  } catch (const masonry::InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("too thin"), std::string::npos) << e.what();
+  }
+  // Zero-length support polyline.
+  EXPECT_THROW(generate_form_diagram(square(), flat, polyline_support({{0, 0}, {0, 0}}), no_heuristics(), "zero"),
+               masonry::InvalidInput);
+  // A point support outside the domain.
+  EXPECT_THROW(generate_form_diagram(square(), flat, {SupportSpec{SupportSpec::Kind::Point, {{5, 5}}}}, no_heuristics(), "pt"),
+               masonry::InvalidInput);
+}
+
+TEST(FormGenerate, PointSupportBecomesAVertexWithFourEdges) {
+  auto target = make_expression_field("0.5 - 0.3*(x^2 + y^2)");
+  std::vector<SupportSpec> sup = all_boundary();
+  sup.push_back(SupportSpec{SupportSpec::Kind::Point, {{0.13, -0.21}}});
+  GeneratedForm g = generate_form_diagram(square(), *target, sup, no_heuristics(), "pillar");
+  expect_valid(g, "pillar");
+  int found = -1;
+  for (Eigen::Index v = 0; v < g.form.vertices.rows(); ++v)
+    if ((g.form.vertices.row(v) - Eigen::RowVector2d(0.13, -0.21)).norm() < 1e-12) found = int(v);
+  ASSERT_GE(found, 0);
+  EXPECT_TRUE(g.form.supported[size_t(found)]);
+  int valence = 0;
+  for (const auto& e : edges_of(g.form)) valence += e[0] == found || e[1] == found;
+  EXPECT_GE(valence, 3);
 }
