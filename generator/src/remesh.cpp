@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <deque>
 #include <set>
 #include <unordered_map>
@@ -482,6 +484,7 @@ RemeshResult remesh_field_aligned(const DomainMesh& mesh, const CrossField& fiel
   std::string failure;
   double t_trace = 0, t_arr = 0;
   int attempts = 0;
+  double d_dense = 0.0, d_sparse = std::numeric_limits<double>::infinity();
   for (int attempt = 0; attempt < std::max(1, o.max_attempts); ++attempt) {
     ++attempts;
     const auto ta = std::chrono::steady_clock::now();
@@ -498,6 +501,7 @@ RemeshResult remesh_field_aligned(const DomainMesh& mesh, const CrossField& fiel
       continue;
     }
     const int nv = int(g.form.vertices.rows());
+    if (std::getenv("MASONRY_DEBUG_REMESH")) std::fprintf(stderr, "remesh attempt %d: d %.5f -> %d vertices\n", attempt, d, nv);
     const double err = std::abs(double(nv) / N - 1.0);
     if (err < best_err) {
       best_err = err;
@@ -512,8 +516,12 @@ RemeshResult remesh_field_aligned(const DomainMesh& mesh, const CrossField& fiel
       best.streamlines = std::move(lines);
     }
     if (o.spacing > 0 || err <= o.tolerance) break;
-    // V ~ d^-2 in the interior, d^-1 along the boundary: damped secant in log space.
-    d *= std::pow(double(nv) / N, 0.5);
+    // V ~ d^-2: scale by sqrt(V/N) until the target is bracketed, then bisect (the count is
+    // quantised on near-regular domains, so the secant alone can oscillate).
+    if (nv > N) d_dense = std::max(d_dense, d);
+    else d_sparse = std::min(d_sparse, d);
+    if (d_dense > 0 && std::isfinite(d_sparse)) d = std::sqrt(d_dense * d_sparse);
+    else d *= std::pow(double(nv) / N, 0.5);
   }
   if (!std::isfinite(best_err))
     throw InvalidInput(where + ": no valid form diagram at this resolution (" + failure +

@@ -111,7 +111,27 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"self_intersecting_domain",
                 R"j({"target": {"function": "1"}, "domain": {"outer": [[0,0],[1,1],[1,0],[0,1]]}})j", "", "",
                 masonry::kExitInvalidInput, "self-intersects"},
-        BadCase{"bad_override", kOk, "", "--set fit.beta=7", masonry::kExitInvalidInput, "/fit/beta"}),
+        BadCase{"bad_override", kOk, "", "--set fit.beta=7", masonry::kExitInvalidInput, "/fit/beta"},
+        BadCase{"generate_thin_domain",
+                R"j({"target": {"function": "1"}, "domain": {"outer": [[0,0],[10,0],[10,0.01],[0,0.01]]},
+                    "form_diagram": {"generate": {}}})j", "", "", masonry::kExitInvalidInput, "too thin"},
+        BadCase{"generate_zero_length_support",
+                R"j({"target": {"function": "1"}, "domain": {"outer": [[-1,-1],[1,-1],[1,1],[-1,1]]},
+                    "supports": [{"boundary": "outer"}, {"polyline": [[0,0],[0,0]]}],
+                    "form_diagram": {"generate": {"vertices": 100, "domain_vertices": 2000}}})j", "", "",
+                masonry::kExitInvalidInput, "zero length"},
+        BadCase{"generate_hole_outside",
+                R"j({"target": {"function": "1"}, "domain": {"outer": [[-1,-1],[1,-1],[1,1],[-1,1]],
+                    "holes": [[[2,2],[3,2],[3,3]]]}, "form_diagram": {"generate": {}}})j", "", "",
+                masonry::kExitInvalidInput, "not strictly inside"},
+        BadCase{"generate_touching_holes",
+                R"j({"target": {"function": "1"}, "domain": {"outer": [[-1,-1],[1,-1],[1,1],[-1,1]],
+                    "holes": [[[-0.5,-0.5],[0,-0.5],[0,0]], [[0,0],[0.5,0],[0.5,0.5]]]}, "form_diagram": {"generate": {}}})j",
+                "", "", masonry::kExitInvalidInput, "touches"},
+        BadCase{"generate_bad_heuristic",
+                R"j({"target": {"function": "1"}, "domain": {"outer": [[-1,-1],[1,-1],[1,1],[-1,1]]},
+                    "form_diagram": {"generate": {"heuristics": {"creases": 1}}}})j", "", "",
+                masonry::kExitInvalidInput, "/form_diagram/generate/heuristics/creases"}),
     [](const auto& param_info) { return param_info.param.name; });
 
 TEST(Cli, UsageErrorsAndVersion) {
@@ -279,6 +299,43 @@ TEST(Cli, OutputsAreDeterministic) {
   for (const char* k : {"unsupported_edges", "max_relative_residual", "max_angle_deg", "hausdorff", "max_height_error",
                         "scale_r", "iterations", "blocks", "stable", "collapse_load_factor"})
     EXPECT_TRUE(ra.contains(k)) << k;
+}
+
+TEST(Cli, FormCommandWritesTheNeutralFormatDeterministically) {
+  const fs::path a = fresh_dir("form-a"), b = fresh_dir("form-b");
+  const std::string scene = masonry::test::data_path("scenes/generate.json");
+  const RunResult ra = run("form " + scene + " --out " + a.string());
+  ASSERT_EQ(ra.code, 0) << ra.output;
+  EXPECT_NE(ra.output.find("[masonry form]"), std::string::npos) << "progress on stderr";
+  ASSERT_EQ(run("form " + scene + " --out " + b.string() + " --quiet").code, 0);
+  for (const char* f : {"form_diagram.json", "field.svg", "form.svg"}) EXPECT_EQ(slurp(a / f), slurp(b / f)) << f;
+  const auto r = nlohmann::json::parse(slurp(a / "report.json"));
+  const auto& fd = r["form_diagram"];
+  for (const char* k : {"domain_mesh", "heuristics", "field", "graph", "timings"}) EXPECT_TRUE(fd.contains(k)) << k;
+  EXPECT_EQ(fd["graph"]["crossings"], 0);
+  EXPECT_TRUE(fd["field"]["poincare_hopf_holds"].get<bool>());
+  EXPECT_NEAR(r["vertices"].get<double>(), 300.0, 0.05 * 300);
+  EXPECT_EQ(fd["heuristics"]["creases"].size(), 1u);  // the ridge along x = 0
+  EXPECT_GT(fd["heuristics"]["anticlastic_vertices"].get<int>(), 0);
+  // The neutral file reads back as a valid form diagram with the same counts and supports.
+  masonry::gen::FormDiagram f = masonry::gen::read_form_diagram_json((a / "form_diagram.json").string());
+  EXPECT_EQ(f.vertices.rows(), r["vertices"].get<int>());
+  EXPECT_NO_THROW(masonry::gen::prepare_form_diagram(f, "form_diagram.json"));
+  // `fit` consumes the generated diagram.
+  const fs::path c = fresh_dir("form-fit");
+  const RunResult rf = run("fit " + scene + " --out " + c.string() + " --quiet");
+  ASSERT_EQ(rf.code, 0) << rf.output;
+  const auto rr = nlohmann::json::parse(slurp(c / "report.json"));
+  EXPECT_TRUE(rr.contains("form_diagram"));
+  EXPECT_EQ(rr["vertices"], r["vertices"]);
+}
+
+TEST(Cli, FormCommandNeedsAGenerateSection) {
+  const fs::path out = fresh_dir("form-grid");
+  const RunResult r = run("form " + masonry::test::data_path("scenes/base.json") + " --out " + out.string());
+  EXPECT_EQ(r.code, masonry::kExitInvalidInput) << r.output;
+  EXPECT_NE(r.output.find("/form_diagram"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out));
 }
 
 }  // namespace
