@@ -10,3 +10,7 @@ masonry_set_warnings(bench_sim)
 add_executable(bench_verify bench_verify.cpp)
 target_link_libraries(bench_verify PRIVATE masonry::sim masonry::verify nlohmann_json::nlohmann_json)
 masonry_set_warnings(bench_verify)
+
+add_executable(bench_form bench_form.cpp)
+target_link_libraries(bench_form PRIVATE masonry::generator nlohmann_json::nlohmann_json)
+masonry_set_warnings(bench_form)
