@@ -11,6 +11,8 @@
 
 #include "masonry/generator/errors.h"
 #include "masonry/generator/form_generate.h"
+#include "masonry/generator/scene.h"
+#include "test_util.h"
 
 using namespace masonry::gen;
 
@@ -264,4 +266,21 @@ TEST(FormGenerate, PointSupportBecomesAVertexWithFourEdges) {
   int valence = 0;
   for (const auto& e : edges_of(g.form)) valence += e[0] == found || e[1] == found;
   EXPECT_GE(valence, 3);
+}
+
+
+TEST(FormGenerate, EveryBundledTargetSceneGetsAValidPlanarGraph) {
+  for (const char* name : {"default.json", "paraboloid.json", "dome.json", "fig6_heuristics.json"}) {
+    const Scene sc = load_scene(masonry::test::scene_path(name), {"form_diagram={\"generate\":{}}"});
+    PreparedForm pf = build_form_diagram(sc);  // prepare_form_diagram validates the embedding
+    ASSERT_TRUE(pf.generated) << name;
+    const auto& m = pf.generated->remesh.metrics;
+    EXPECT_EQ(m.crossings, 0) << name;
+    EXPECT_NEAR(double(m.vertices), 500.0, 25.0) << name;
+    EXPECT_TRUE(pf.generated->field.poincare_hopf_holds) << name;
+    EXPECT_GT(m.quad_fraction, 0.8) << name;
+    for (const auto& f : pf.form.faces) EXPECT_GE(f.size(), 3u) << name;
+    std::printf("%-22s %d V, %.1f%% quads, %zu cones, %zu unsupported edges\n", name, m.vertices, 100 * m.quad_fraction,
+                pf.generated->field.singularities.size(), pf.topo.edges.size());
+  }
 }
