@@ -19,6 +19,8 @@ add_library(masonry_generator
   src/remesh_cgal.cpp
   src/form_generate.cpp
   src/form_svg.cpp
+  src/tessellation.cpp
+  src/blocks_cgal.cpp
 )
 add_library(masonry::generator ALIAS masonry_generator)
 target_include_directories(masonry_generator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE src)

@@ -5,7 +5,7 @@ packages=(
   build-essential cmake ninja-build pkg-config git
   libeigen3-dev libcgal-dev libgmp-dev libmpfr-dev libboost-dev
   libsuitesparse-dev libmuparser-dev libassimp-dev libpng-dev
-  nlohmann-json3-dev libcli11-dev libtinygltf-dev
+  nlohmann-json3-dev libcli11-dev libtinygltf-dev libstb-dev libminizip-dev
   libbullet-dev libbullet-extras-dev coinor-libclp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
 )

@@ -88,6 +88,49 @@ FieldConstraints make_field_constraints(const DomainMesh& mesh, const std::vecto
   return c;
 }
 
+Eigen::VectorXcd solve_rosy_field(const DomainMesh& m, const std::vector<char>& aligned_edge, int nr) {
+  const Eigen::Index n = m.V.rows();
+  Eigen::VectorXcd acc = Eigen::VectorXcd::Zero(n);
+  Eigen::VectorXi cnt = Eigen::VectorXi::Zero(n);
+  for (size_t e = 0; e < m.constrained_edges.size() && e < aligned_edge.size(); ++e) {
+    if (!aligned_edge[e]) continue;
+    const auto [a, b] = m.constrained_edges[e];
+    const Eigen::Vector2d d = m.V.row(b) - m.V.row(a);
+    const cd u = std::polar(1.0, nr * std::atan2(d.y(), d.x()));
+    for (int v : {a, b}) acc[v] += u, ++cnt[v];
+  }
+  std::vector<int> idx(static_cast<size_t>(n), -1);
+  int nfree = 0;
+  Eigen::VectorXcd u = Eigen::VectorXcd::Constant(n, cd(1, 0));
+  for (Eigen::Index v = 0; v < n; ++v) {
+    if (cnt[v] && std::abs(acc[v]) / cnt[v] >= 0.75) u[v] = acc[v] / std::abs(acc[v]);
+    else idx[size_t(v)] = nfree++;
+  }
+  if (nfree == n || nfree == 0) return u;
+  const Operators op = build_operators(m);
+  std::vector<Trip> t;
+  Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(nfree, 2);
+  for (int k = 0; k < op.L.outerSize(); ++k)
+    for (detail::SpMat::InnerIterator it(op.L, k); it; ++it) {
+      const int i = idx[size_t(it.row())], j = idx[size_t(it.col())];
+      if (i < 0) continue;
+      if (j >= 0) t.emplace_back(i, j, it.value());
+      else rhs(i, 0) -= it.value() * u[it.col()].real(), rhs(i, 1) -= it.value() * u[it.col()].imag();
+    }
+  for (int i = 0; i < nfree; ++i) t.emplace_back(i, i, 1e-12);
+  detail::SpMat A(nfree, nfree);
+  A.setFromTriplets(t.begin(), t.end());
+  detail::SpdSolver s;
+  if (!s.factorize(A)) throw SolverError("line field: factorisation failed");
+  const Eigen::MatrixXd x = s.solve(rhs);
+  for (Eigen::Index v = 0; v < n; ++v)
+    if (idx[size_t(v)] >= 0) {
+      const cd z(x(idx[size_t(v)], 0), x(idx[size_t(v)], 1));
+      u[v] = std::abs(z) > 1e-300 ? z / std::abs(z) : cd(1, 0);
+    }
+  return u;
+}
+
 double interpolate_cross(const DomainMesh& mesh, const CrossField& field, int t, const Eigen::Vector3d& bary,
                          double* angle) {
   cd u = 0;

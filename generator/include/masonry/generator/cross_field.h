@@ -66,6 +66,11 @@ CrossField solve_cross_field(const DomainMesh& mesh, const Domain& domain, const
 double interpolate_cross(const DomainMesh& mesh, const CrossField& field, int t, const Eigen::Vector3d& bary,
                          double* angle);
 
+/// Smooth n-RoSy field (n = 2: a line field) per vertex as unit e^{n i θ}: cotan Dirichlet
+/// energy with the directions of the aligned constrained edges as Dirichlet values (vertices
+/// where they disagree are left free); without any constraint the field is constant e^{0}.
+Eigen::VectorXcd solve_rosy_field(const DomainMesh& mesh, const std::vector<char>& aligned_edge, int n);
+
 /// Angle between a direction and the nearest cross direction, in [0, π/4].
 double cross_deviation(double direction_angle, double cross_angle);
 

@@ -1,0 +1,102 @@
+// Block tessellation (paper §6): staggered pattern, solids, interfaces. Oracles: the running-bond
+// pattern of a regular grid (Fig. 11), closed/manifold/outward solids checked by CGAL, shell
+// volume = area × thickness, zero pairwise intersection volume (CGAL corefinement).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "masonry/generator/errors.h"
+#include "masonry/generator/tessellation.h"
+
+using namespace masonry::gen;
+
+namespace {
+
+Domain square(double s = 1.0) { return {{{-s, -s}, {s, -s}, {s, s}, {-s, s}}, {}}; }
+
+}  // namespace
+
+TEST(Stagger, RegularGridBecomesRunningBond) {
+  // n x m grid of unit quads, courses along x (F = x): vertical edges are the candidates.
+  const int n = 8, m = 5;
+  auto id = [&](int i, int j) { return j * (n + 1) + i; };
+  std::vector<std::vector<int>> faces;
+  for (int j = 0; j < m; ++j)
+    for (int i = 0; i < n; ++i) faces.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+  std::set<std::pair<int, int>> es;
+  for (const auto& f : faces)
+    for (size_t k = 0; k < 4; ++k) es.insert({std::min(f[k], f[(k + 1) % 4]), std::max(f[k], f[(k + 1) % 4])});
+  std::vector<std::array<int, 2>> edges;
+  std::vector<double> score;
+  for (const auto& [a, b] : es) {
+    edges.push_back({a, b});
+    score.push_back(b - a == 1 ? 1.0 : 0.0);  // horizontal edges (along F) score 1, vertical 0
+  }
+  const StaggerResult r = stagger(faces, edges, score);
+  EXPECT_EQ(r.conflicts, 0);
+  // Every removed edge is vertical and interior; per course, removals alternate, and the
+  // removed edges of consecutive courses are offset by one quad (running bond).
+  std::map<int, std::set<int>> removed_x;  // course j -> x of removed vertical edges
+  for (const auto& e : r.removed) {
+    const int a = std::min(e[0], e[1]), b = std::max(e[0], e[1]);
+    ASSERT_EQ(b - a, n + 1) << "only vertical edges are removed";
+    const int i = a % (n + 1), j = a / (n + 1);
+    EXPECT_GT(i, 0);
+    EXPECT_LT(i, n);
+    removed_x[j].insert(i);
+  }
+  ASSERT_EQ(int(removed_x.size()), m);
+  for (int j = 0; j < m; ++j) {
+    const int first = *removed_x[j].begin();
+    for (int x : removed_x[j]) EXPECT_EQ((x - first) % 2, 0) << "every second vertical edge in course " << j;
+    EXPECT_EQ(int(removed_x[j].size()), (n - first) / 2 + ((n - first) % 2)) << j;
+    if (j > 0) {
+      EXPECT_NE(first % 2, *removed_x[j - 1].begin() % 2) << "courses " << j - 1 << ", " << j << " offset";
+    }
+  }
+  int hexagons = 0;
+  for (const auto& f : r.faces) hexagons += f.size() == 6;
+  EXPECT_EQ(hexagons, int(r.removed.size()));
+  EXPECT_EQ(int(r.faces.size()), n * m - int(r.removed.size()));
+}
+
+TEST(Tessellation, DomeBlocksAreValidSolidsThatFillTheShell) {
+  auto S = make_expression_field("1.2 - 0.35*(x^2 + y^2)");
+  TessellationOptions o;
+  o.count = 120;
+  o.thickness = 0.06;
+  o.domain_vertices = 6000;
+  const Tessellation t = tessellate(square(), *S, {SupportSpec{SupportSpec::Kind::BoundaryAll, {}}}, o, "dome");
+  const auto& m = t.metrics;
+  std::printf("blocks %d (hexagons %d), quads %d/%d, removed %d, conflicts %d kept %d, non-convex %d, volume %.5f vs "
+              "shell %.5f, chain %d (quads %d), %.3f s\n",
+              m.blocks, m.hexagons, m.quads, m.quad_mesh_faces, m.removed_edges, m.coloring_conflicts, m.conflicts_kept,
+              m.non_convex_blocks, m.volume_sum, m.shell_volume, m.max_sliding_chain, m.max_sliding_chain_quads, m.time_total_s);
+  EXPECT_NEAR(m.blocks, 120, 30);
+  EXPECT_EQ(m.invalid_solids, 0);
+  for (size_t b = 0; b < t.solids.size(); ++b) {
+    EXPECT_TRUE(t.checks[b].ok()) << "block " << b;
+    EXPECT_GT(t.info[b].mass.volume, 0) << b;
+  }
+  EXPECT_NEAR(m.volume_sum / m.shell_volume, 1.0, 0.01);
+  // Neighbours share interfaces exactly and do not overlap: the shared side triangles are the
+  // same points, and each block shrunk by 1e-6 no longer touches its neighbour (CGAL).
+  int pairs = 0;
+  for (size_t b = 0; b < t.solids.size() && pairs < 60; b += 2)
+    for (int o2 : t.info[b].neighbours) {
+      EXPECT_FALSE(solids_overlap(t.solids[b], t.solids[size_t(o2)])) << b << "-" << o2;
+      EXPECT_TRUE(solids_overlap(t.solids[b], t.solids[size_t(o2)], -1e-6)) << "grown, they touch: " << b << "-" << o2;
+      ++pairs;
+    }
+  EXPECT_GT(pairs, 20);
+  // Supported blocks are those on the boundary; interfaces have positive area.
+  int supported = 0;
+  for (const auto& inf : t.info) {
+    supported += inf.supported;
+    for (double a : inf.interface_area) EXPECT_GT(a, 0);
+  }
+  EXPECT_GT(supported, 10);
+  EXPECT_FALSE(t.supports.empty());
+}
