@@ -1,4 +1,4 @@
-add_executable(masonry main.cpp cmd_form.cpp cmd_fit.cpp cmd_simulate.cpp cmd_verify.cpp cmd_run.cpp common.cpp)
+add_executable(masonry main.cpp cmd_form.cpp cmd_fit.cpp cmd_blocks.cpp cmd_simulate.cpp cmd_verify.cpp cmd_run.cpp common.cpp)
 target_compile_definitions(masonry PRIVATE MASONRY_VERSION="${PROJECT_VERSION}")
 target_link_libraries(masonry PRIVATE masonry::generator masonry::sim masonry::verify CLI11::CLI11 nlohmann_json::nlohmann_json)
 masonry_set_warnings(masonry)

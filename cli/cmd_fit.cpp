@@ -32,9 +32,18 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 
 Json nan_to_null(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
 
-int run_fit(const FitArgs& a) {
+}  // namespace
+
+FitStage fit_stage(const std::string& scene_path, const std::vector<std::string>& sets, bool quiet,
+                   int hausdorff_refine, const std::string& tag) {
+  struct {
+    const std::string& scene;
+    const std::vector<std::string>& sets;
+    bool quiet;
+    int hausdorff_refine;
+  } a{scene_path, sets, quiet, hausdorff_refine};
   auto log = [&](const std::string& s) {
-    if (!a.quiet) std::cerr << "[masonry fit] " << s << "\n";
+    if (!a.quiet) std::cerr << "[masonry " << tag << "] " << s << "\n";
   };
   const auto t_start = std::chrono::steady_clock::now();
   Scene scene = load_scene(a.scene, a.sets);
@@ -48,9 +57,9 @@ int run_fit(const FitArgs& a) {
   Progress progress = [&](const std::string& stage, int it, double v) {
     if (a.quiet) return;
     if (stage == "reciprocal")
-      std::cerr << "[masonry fit] least-squares diagrams: " << it << " iterations, max angle " << v << " deg\n";
+      std::cerr << "[masonry " << tag << "] least-squares diagrams: " << it << " iterations, max angle " << v << " deg\n";
     else if (it % 25 == 0)
-      std::cerr << "[masonry fit] best fit: iteration " << it << ", f = " << v << " m^2\n";
+      std::cerr << "[masonry " << tag << "] best fit: iteration " << it << ", f = " << v << " m^2\n";
   };
   ThrustNetwork net = fit_thrust_network(pf.form, pf.topo, *scene.target, scene.fit, progress);
   log("status: " + net.status + " after " + std::to_string(net.iterations) + " steps (" + net.stop_rule + ")");
@@ -131,6 +140,20 @@ int run_fit(const FitArgs& a) {
   if (pf.generated)
     for (const auto& w : pf.generated->warnings) r["warnings"].push_back(w);
 
+  return FitStage{std::move(scene), std::move(pf), std::move(net), std::move(final_form), std::move(r)};
+}
+
+namespace {
+
+int run_fit(const FitArgs& a) {
+  auto log = [&](const std::string& s) {
+    if (!a.quiet) std::cerr << "[masonry fit] " << s << "\n";
+  };
+  FitStage fs = fit_stage(a.scene, a.sets, a.quiet, a.hausdorff_refine, "fit");
+  const auto& net = fs.net;
+  const auto& pf = fs.pf;
+  const auto& final_form = fs.final_form;
+  const auto& r = fs.report;
   AtomicOutputDir out(a.out);
   out.write("thrust.obj", thrust_obj(final_form, net));
   out.write("diagrams.json", diagrams_json(final_form, pf.topo, net));

@@ -8,6 +8,8 @@ namespace masonry::cli {
 CLI::App* add_fit_command(CLI::App& app, int& exit_code);
 /// Registers `masonry form`.
 CLI::App* add_form_command(CLI::App& app, int& exit_code);
+/// Registers `masonry blocks`.
+CLI::App* add_blocks_command(CLI::App& app, int& exit_code);
 /// Registers `masonry run`.
 CLI::App* add_run_command(CLI::App& app, int& exit_code);
 /// Registers `masonry verify`.

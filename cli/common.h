@@ -6,6 +6,7 @@
 
 #include "masonry/generator/form_generate.h"
 #include "masonry/generator/output.h"
+#include "masonry/generator/scene.h"
 #include "masonry/sim/assembly_scene.h"
 
 namespace masonry::cli {
@@ -17,6 +18,18 @@ sim::AssemblyScene load_assembly_scene(const std::string& path, const std::vecto
 
 /// Writes frame_00.png ... (6 frames) of a recording.
 void write_frames(gen::AtomicOutputDir& out, const sim::Assembly& a, const sim::Recording& rec);
+
+/// The fit stage of `fit`, `blocks` and `run`: scene → Γ → best fit → metrics; `report` holds
+/// the report.json keys of `masonry fit`. Progress on stderr tagged "[masonry TAG]".
+struct FitStage {
+  gen::Scene scene;
+  gen::PreparedForm pf;
+  gen::ThrustNetwork net;
+  gen::FormDiagram final_form;  // Γ at the fitted plan positions
+  nlohmann::ordered_json report;
+};
+FitStage fit_stage(const std::string& scene_path, const std::vector<std::string>& sets, bool quiet, int hausdorff_refine,
+                   const std::string& tag);
 
 /// report.json block of a generated form diagram: mesh, field and graph metrics, stage times.
 nlohmann::ordered_json generated_form_report(const gen::GeneratedForm& g);

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   int exit_code = masonry::kExitOk;
   masonry::cli::add_form_command(app, exit_code);
   masonry::cli::add_fit_command(app, exit_code);
+  masonry::cli::add_blocks_command(app, exit_code);
   masonry::cli::add_simulate_command(app, exit_code);
   masonry::cli::add_verify_command(app, exit_code);
   masonry::cli::add_run_command(app, exit_code);

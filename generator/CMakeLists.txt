@@ -21,10 +21,12 @@ add_library(masonry_generator
   src/form_svg.cpp
   src/tessellation.cpp
   src/blocks_cgal.cpp
+  src/export.cpp
 )
 add_library(masonry::generator ALIAS masonry_generator)
 target_include_directories(masonry_generator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE src)
 target_link_libraries(masonry_generator
   PUBLIC Eigen3::Eigen
-  PRIVATE SuiteSparse::CHOLMOD CGAL::CGAL assimp::assimp nlohmann_json::nlohmann_json muparser::muparser stb)
+  PRIVATE SuiteSparse::CHOLMOD CGAL::CGAL assimp::assimp nlohmann_json::nlohmann_json muparser::muparser stb
+          TinyGLTF::TinyGLTF minizip)
 masonry_set_warnings(masonry_generator)

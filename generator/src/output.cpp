@@ -169,6 +169,8 @@ AtomicOutputDir::~AtomicOutputDir() {
 
 void AtomicOutputDir::write(const std::string& name, const std::string& content) {
   const auto p = staging_ / name;
+  std::error_code ec;
+  std::filesystem::create_directories(p.parent_path(), ec);  // names may contain subfolders
   std::ofstream out(p, std::ios::binary);
   out << content;
   if (!out) throw IoError(p.string() + ": cannot write");
@@ -183,8 +185,10 @@ void AtomicOutputDir::commit() {
   } else {
     if (!fs::is_directory(dir_)) throw IoError(dir_.string() + ": exists and is not a folder");
     for (const auto& entry : fs::directory_iterator(staging_)) {
-      fs::rename(entry.path(), dir_ / entry.path().filename(), ec);
-      if (ec) throw IoError((dir_ / entry.path().filename()).string() + ": cannot write (" + ec.message() + ")");
+      const fs::path target = dir_ / entry.path().filename();
+      if (entry.is_directory() && fs::is_directory(target)) fs::remove_all(target, ec);  // a folder is replaced whole
+      fs::rename(entry.path(), target, ec);
+      if (ec) throw IoError(target.string() + ": cannot write (" + ec.message() + ")");
     }
     fs::remove_all(staging_, ec);
   }

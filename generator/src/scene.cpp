@@ -35,6 +35,7 @@ const std::map<std::string, std::set<std::string>>& schema() {
        {"vertices", "tolerance", "domain_vertices", "heuristics", "crease_angle_deg", "alpha", "omega",
         "anticlastic_threshold", "mbo_iterations", "miq_refine"}},
       {"/form_diagram/generate/heuristics", {"open_edges", "creases", "anticlastic"}},
+      {"/blocks", {"count", "size", "thickness", "print_scale", "domain_vertices"}},
       {"/fit",
        {"max_angle_deg", "beta", "reciprocal_method", "reciprocal_max_iterations", "anderson_depth", "max_iterations",
         "relative_tolerance", "patience", "move_form", "min_force_density_rel", "hausdorff_refine", "descent",
@@ -402,6 +403,20 @@ Scene parse_scene(const std::string& text, const std::string& path) {
   }
   if ((sc.form_kind == "grid" || sc.form_kind == "generate") && sc.domain.outer.empty())
     r.fail("/domain", "a " + sc.form_kind + " form diagram needs a domain");
+
+  // Blocks (§6).
+  if (j.contains("blocks")) {
+    const Json& b = j["blocks"];
+    if (!b.is_object()) r.fail("/blocks", "expected an object");
+    if (b.contains("count")) sc.blocks.count = r.integer(b["count"], "/blocks/count", 2, 1000000);
+    if (b.contains("size")) sc.blocks.size = r.positive(b["size"], "/blocks/size");
+    if (b.contains("thickness")) sc.blocks.thickness = r.positive(b["thickness"], "/blocks/thickness"), sc.blocks_thickness_set = true;
+    if (b.contains("print_scale")) sc.print_scale = r.positive(b["print_scale"], "/blocks/print_scale");
+    if (b.contains("domain_vertices"))
+      sc.blocks.domain_vertices = r.integer(b["domain_vertices"], "/blocks/domain_vertices", 100, 5000000);
+  }
+  if (!sc.blocks_thickness_set) sc.blocks.thickness = sc.material.thickness_m;
+  sc.blocks.heuristics = sc.generate.flow;
 
   // Fit options.
   auto& fo = sc.fit;

@@ -69,6 +69,44 @@ std::vector<int> merged_loop(const std::vector<std::vector<int>>& faces, const s
   return loop;
 }
 
+// Ear clipping of a simple counter-clockwise polygon; degenerate (collinear) ears are taken
+// last so that straight corners do not produce zero-area triangles when avoidable.
+std::vector<std::array<int, 3>> ear_clip(const std::vector<Eigen::Vector2d>& p) {
+  std::vector<int> idx(p.size());
+  for (size_t i = 0; i < p.size(); ++i) idx[i] = int(i);
+  auto cross = [&](int a, int b, int c) {
+    return (p[size_t(b)] - p[size_t(a)]).x() * (p[size_t(c)] - p[size_t(a)]).y() -
+           (p[size_t(b)] - p[size_t(a)]).y() * (p[size_t(c)] - p[size_t(a)]).x();
+  };
+  double scale = 0;
+  for (const auto& q : p) scale = std::max(scale, (q - p[0]).squaredNorm());
+  const double eps = 1e-12 * scale;
+  std::vector<std::array<int, 3>> tris;
+  while (idx.size() > 3) {
+    const size_t n = idx.size();
+    int best = -1;
+    double best_area = -1;
+    for (size_t i = 0; i < n; ++i) {
+      const int a = idx[(i + n - 1) % n], b = idx[i], c = idx[(i + 1) % n];
+      const double ar = cross(a, b, c);
+      if (ar <= eps) continue;
+      bool empty = true;
+      for (size_t j = 0; j < n && empty; ++j) {
+        const int q = idx[j];
+        if (q == a || q == b || q == c) continue;
+        empty = !(cross(a, b, q) >= -eps && cross(b, c, q) >= -eps && cross(c, a, q) >= -eps);
+      }
+      if (empty && ar > best_area) best_area = ar, best = int(i);
+    }
+    if (best < 0) best = 0;  // only degenerate ears left
+    const size_t i = size_t(best);
+    tris.push_back({idx[(i + n - 1) % n], idx[i], idx[(i + 1) % n]});
+    idx.erase(idx.begin() + long(i));
+  }
+  tris.push_back({idx[0], idx[1], idx[2]});
+  return tris;
+}
+
 }  // namespace
 
 StaggerResult stagger(const std::vector<std::vector<int>>& faces, const std::vector<std::array<int, 2>>& edges,
@@ -131,7 +169,9 @@ StaggerResult stagger(const std::vector<std::vector<int>>& faces, const std::vec
     }
     const int fa = edge_faces[size_t(e)][0], fb = edge_faces[size_t(e)][1];
     const int ga = uf.find(fa), gb = uf.find(fb);
-    if (ga == gb || removals_in_face[size_t(fa)] || removals_in_face[size_t(fb)]) {
+    // Only two quads merge (into a hexagon): merging irregular faces gives concave blocks.
+    if (ga == gb || removals_in_face[size_t(fa)] || removals_in_face[size_t(fb)] || faces[size_t(fa)].size() != 4 ||
+        faces[size_t(fb)].size() != 4) {
       ++out.kept;
       continue;
     }
@@ -221,7 +261,19 @@ Tessellation tessellate(const Domain& domain, const HeightField& surface, const 
   fo.domain_vertices = o.domain_vertices;
   fo.flow = o.heuristics;
   fo.remesh.tolerance = 0.1;
-  const GeneratedForm q = generate_form_diagram(domain, surface, supports, fo, where);
+  GeneratedForm q = generate_form_diagram(domain, surface, supports, fo, where);
+  if (o.size <= 0) {
+    // #B ≈ #faces(Q) − #removed ≈ #faces − #quads/2 (irregular faces stay single blocks):
+    // one correction of the quad resolution towards the requested count.
+    int quads = 0;
+    for (const auto& f : q.form.faces) quads += f.size() == 4;
+    const double predicted = double(q.form.faces.size()) - 0.45 * quads;
+    if (std::abs(predicted / o.count - 1.0) > 0.1) {
+      const double ratio = predicted / o.count;
+      fo.target_vertices = std::max(16, int(std::lround(fo.target_vertices / ratio)));
+      q = generate_form_diagram(domain, surface, supports, fo, where);
+    }
+  }
   T.metrics.time_quad_mesh_s = since(tq);
   const auto tp = Clock::now();
   const Eigen::Index np = q.form.vertices.rows();
@@ -230,6 +282,41 @@ Tessellation tessellate(const Domain& domain, const HeightField& surface, const 
     T.points.row(v) << q.form.vertices(v, 0), q.form.vertices(v, 1), surface.height(q.form.vertices(v, 0), q.form.vertices(v, 1));
   T.point_supported = q.form.supported;
   T.quads = q.form.faces;
+  // Edges of Q shorter than 0.15 d (two streamlines meeting the boundary almost at one point)
+  // would make slivers of blocks: their ends are merged (supported / boundary end kept).
+  {
+    std::map<std::pair<int, int>, int> cnt;
+    for (const auto& f : T.quads)
+      for (size_t k = 0; k < f.size(); ++k) cnt[ukey(f[k], f[(k + 1) % f.size()])]++;
+    std::vector<char> bnd(static_cast<size_t>(np), 0);
+    for (const auto& [e, c] : cnt)
+      if (c == 1) bnd[size_t(e.first)] = bnd[size_t(e.second)] = 1;
+    UnionFind uf{static_cast<int>(np)};
+    for (const auto& [e, c] : cnt) {
+      const int a = uf.find(e.first), b = uf.find(e.second);
+      if (a == b || (T.points.row(e.first) - T.points.row(e.second)).norm() >= 0.15 * d) continue;
+      if (bnd[size_t(a)] != bnd[size_t(b)] || T.point_supported[size_t(a)] != T.point_supported[size_t(b)]) {
+        const int keep = (bnd[size_t(a)] || T.point_supported[size_t(a)]) ? a : b, drop = keep == a ? b : a;
+        uf.p[size_t(drop)] = keep;
+      } else {
+        T.points.row(a) = 0.5 * (T.points.row(a) + T.points.row(b));
+        T.points(a, 2) = surface.height(T.points(a, 0), T.points(a, 1));
+        uf.p[size_t(b)] = a;
+      }
+      ++T.metrics.short_edges_collapsed;
+    }
+    std::vector<std::vector<int>> nf;
+    for (auto f : T.quads) {
+      std::vector<int> g;
+      for (int v : f) {
+        const int r = uf.find(v);
+        if (g.empty() || g.back() != r) g.push_back(r);
+      }
+      while (g.size() > 1 && g.front() == g.back()) g.pop_back();
+      if (g.size() >= 3) nf.push_back(g);
+    }
+    T.quads = nf;
+  }
   for (const auto& f : T.quads) T.metrics.quads += f.size() == 4;
   T.metrics.quad_mesh_faces = int(T.quads.size());
   // Vertex normals of the lifted Q (Newell normals of its faces, area weighted).
@@ -261,7 +348,8 @@ Tessellation tessellate(const Domain& domain, const HeightField& surface, const 
   double kmax = 0;
   for (const auto& e : edges) {
     const double ang = std::acos(std::clamp(T.normals.row(e[0]).dot(T.normals.row(e[1])), -1.0, 1.0));
-    if (ang < 30.0 * M_PI / 180.0) kmax = std::max(kmax, ang / (T.points.row(e[0]) - T.points.row(e[1])).norm());
+    const double len = (T.points.row(e[0]) - T.points.row(e[1])).norm();
+    if (ang < 30.0 * M_PI / 180.0 && len >= 0.3 * d) kmax = std::max(kmax, 2.0 * std::sin(0.5 * ang) / len);
   }
   T.metrics.min_radius_of_curvature = kmax > 0 ? 1.0 / kmax : std::numeric_limits<double>::infinity();
   if (0.5 * o.thickness >= T.metrics.min_radius_of_curvature)
@@ -404,8 +492,26 @@ Tessellation tessellate(const Domain& domain, const HeightField& surface, const 
       blk.vertices.row(2 * k) = (pc + h * n).transpose();
       blk.vertices.row(2 * k + 1) = (pc - h * n).transpose();
     }
-    for (int i = 0; i < k; ++i) blk.faces.push_back({2 * k, i, (i + 1) % k});
-    for (int i = 0; i < k; ++i) blk.faces.push_back({2 * k + 1, k + (i + 1) % k, k + i});
+    bool star = true;
+    {
+      const Eigen::Vector2d c = blk.vertices.row(2 * k).head<2>();
+      for (int i = 0; i < k && star; ++i) {
+        const Eigen::Vector2d a = T.points.row(f[size_t(i)]).head<2>(), bq = T.points.row(f[size_t((i + 1) % k)]).head<2>();
+        star = (a - c).x() * (bq - c).y() - (a - c).y() * (bq - c).x() > 1e-9 * d * d;
+      }
+    }
+    if (star) {
+      for (int i = 0; i < k; ++i) blk.faces.push_back({2 * k, i, (i + 1) % k});
+      for (int i = 0; i < k; ++i) blk.faces.push_back({2 * k + 1, k + (i + 1) % k, k + i});
+    } else {  // not star-shaped from its centre: ear clipping in plan (centre vertices unused)
+      std::vector<Eigen::Vector2d> q2;
+      for (int v : f) q2.push_back(T.points.row(v).head<2>().transpose());
+      for (const auto& tri : ear_clip(q2)) {
+        blk.faces.push_back({tri[0], tri[1], tri[2]});
+        blk.faces.push_back({k + tri[0], k + tri[2], k + tri[1]});
+      }
+      blk.vertices.conservativeResize(2 * k, 3);
+    }
     for (int i = 0; i < k; ++i) {
       const int j = (i + 1) % k;
       // Side quad (b_i, b_j, t_j, t_i); the diagonal joins the bottom of the smaller global

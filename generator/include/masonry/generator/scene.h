@@ -10,6 +10,7 @@
 #include "masonry/generator/form_diagram.h"
 #include "masonry/generator/form_generate.h"
 #include "masonry/generator/height_field.h"
+#include "masonry/generator/tessellation.h"
 
 namespace masonry::gen {
 
@@ -38,6 +39,9 @@ struct Scene {
   std::string form_kind;                // "grid" | "file" | "generate"
   GridSpec grid;
   FormGenerateOptions generate;         // form_diagram.generate.*
+  TessellationOptions blocks;           // blocks.* (thickness defaults to material.thickness)
+  bool blocks_thickness_set = false;
+  double print_scale = 1.0;             // blocks.print_scale
   std::string form_file;                // resolved path
   BestFitOptions fit;                   // fit.* keys (rho filled from material)
   std::vector<std::string> warnings;    // unknown keys and automatic fixes

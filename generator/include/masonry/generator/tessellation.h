@@ -54,6 +54,7 @@ struct TessellationMetrics {
   int blocks = 0, hexagons = 0;
   std::map<int, int> block_degree_histogram;
   int removed_edges = 0;
+  int short_edges_collapsed = 0;  ///< edges of Q below 0.15 d merged before staggering
   int coloring_conflicts = 0;   ///< G edges joining two nodes of the same colour (odd cycles)
   int conflicts_kept = 0;       ///< removals skipped (boundary edge, or a face would not stay simple)
   int max_sliding_chain = 0;    ///< longest straight head-joint chain from an open edge, in blocks
