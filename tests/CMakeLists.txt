@@ -10,10 +10,11 @@ add_executable(generator_tests
   generator/vertical_test.cpp
   generator/best_fit_test.cpp
   generator/form_generate_test.cpp
-  generator/tessellation_test.cpp)
+  generator/tessellation_test.cpp
+  generator/export_test.cpp)
 target_include_directories(generator_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(generator_tests PRIVATE ${MASONRY_TEST_DEFS})
-target_link_libraries(generator_tests PRIVATE masonry::generator nlohmann_json::nlohmann_json GTest::gtest_main)
+target_link_libraries(generator_tests PRIVATE masonry::generator nlohmann_json::nlohmann_json assimp::assimp TinyGLTF::TinyGLTF GTest::gtest_main)
 masonry_set_warnings(generator_tests)
 gtest_discover_tests(generator_tests DISCOVERY_TIMEOUT 60)
 
@@ -39,3 +40,5 @@ add_executable(verify_tests verify/rbe_test.cpp)
 target_link_libraries(verify_tests PRIVATE masonry::verify masonry::sim GTest::gtest_main)
 masonry_set_warnings(verify_tests)
 gtest_discover_tests(verify_tests DISCOVERY_TIMEOUT 60)
+add_test(NAME gltf_validator.blocks_glb
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/web/check_blocks_glb.sh $<TARGET_FILE:masonry> ${PROJECT_SOURCE_DIR})

@@ -100,3 +100,50 @@ TEST(Tessellation, DomeBlocksAreValidSolidsThatFillTheShell) {
   EXPECT_GT(supported, 10);
   EXPECT_FALSE(t.supports.empty());
 }
+
+TEST(Tessellation, StaggeringBreaksSlidingChainsAtOpenEdges) {
+  // Barrel: supported along y = ±1, open at x = ±1.5; courses follow the open edges.
+  Domain d{{{-1.5, -1}, {1.5, -1}, {1.5, 1}, {-1.5, 1}}, {}};
+  auto S = make_expression_field("0.8*(1 - y^2) + 0.05");
+  const std::vector<SupportSpec> sup = {{SupportSpec::Kind::Polyline, {{-1.5, -1}, {1.5, -1}}},
+                                        {SupportSpec::Kind::Polyline, {{-1.5, 1}, {1.5, 1}}}};
+  TessellationOptions o;
+  o.count = 150;
+  o.thickness = 0.06;
+  o.domain_vertices = 5000;
+  const Tessellation t = tessellate(d, *S, sup, o, "barrel");
+  const auto& m = t.metrics;
+  std::printf("barrel: %d blocks, %d hexagons, sliding chain %d blocks (quad mesh: %d), conflicts %d\n", m.blocks, m.hexagons,
+              m.max_sliding_chain, m.max_sliding_chain_quads, m.coloring_conflicts);
+  EXPECT_GE(m.max_sliding_chain_quads, 5) << "the unstaggered quad mesh has chains running off the open edge";
+  EXPECT_LE(m.max_sliding_chain, 1) << "the staggered pattern breaks them after one block";
+  EXPECT_GT(m.hexagons, m.blocks / 2);
+  EXPECT_EQ(m.invalid_solids, 0);
+  EXPECT_NEAR(m.volume_sum / m.shell_volume, 1.0, 0.01);
+  EXPECT_NEAR(double(m.blocks), 150.0, 0.25 * 150);
+}
+
+TEST(Tessellation, BadInputIsRejected) {
+  auto S = make_expression_field("1 - 0.3*(x^2 + y^2)");
+  const std::vector<SupportSpec> sup = {{SupportSpec::Kind::BoundaryAll, {}}};
+  TessellationOptions o;
+  o.domain_vertices = 2000;
+  o.thickness = 0;
+  EXPECT_THROW(tessellate(square(), *S, sup, o, "t0"), masonry::InvalidInput);
+  o.thickness = 0.05;
+  o.size = 1.5;  // above half the span
+  EXPECT_THROW(tessellate(square(), *S, sup, o, "big"), masonry::InvalidInput);
+  o.size = 0.01;
+  o.form_spacing = 0.1;  // finer than the form diagram
+  EXPECT_THROW(tessellate(square(), *S, sup, o, "fine"), masonry::InvalidInput);
+  o.size = 0;
+  o.form_spacing = 0;
+  o.count = 60;
+  o.thickness = 4.0;  // half of it above the radius of curvature (~1.7 m)
+  try {
+    tessellate(square(), *S, sup, o, "scene.json: /blocks");
+    FAIL() << "thick shell accepted";
+  } catch (const masonry::InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("radius of curvature"), std::string::npos) << e.what();
+  }
+}
