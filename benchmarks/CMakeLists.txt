@@ -14,3 +14,7 @@ masonry_set_warnings(bench_verify)
 add_executable(bench_form bench_form.cpp)
 target_link_libraries(bench_form PRIVATE masonry::generator nlohmann_json::nlohmann_json)
 masonry_set_warnings(bench_form)
+
+add_executable(bench_blocks bench_blocks.cpp)
+target_link_libraries(bench_blocks PRIVATE masonry::generator nlohmann_json::nlohmann_json)
+masonry_set_warnings(bench_blocks)

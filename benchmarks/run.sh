@@ -14,3 +14,5 @@ cmake --build build -j 2 --target bench_verify
 ./build/benchmarks/bench_verify "benchmarks/results/$machine"
 cmake --build build -j 2 --target bench_form
 ./build/benchmarks/bench_form "benchmarks/results/$machine" scenes ${FORM_QUICK:+--quick}
+cmake --build build -j 2 --target bench_blocks
+./build/benchmarks/bench_blocks "benchmarks/results/$machine" scenes ${FORM_QUICK:+--quick}

@@ -338,4 +338,41 @@ TEST(Cli, FormCommandNeedsAGenerateSection) {
   EXPECT_FALSE(fs::exists(out));
 }
 
+TEST(Cli, BlocksCommandWritesEveryExport) {
+  const fs::path out = fresh_dir("blocks");
+  const std::string scene = masonry::test::data_path("scenes/generate.json");
+  const RunResult r = run("blocks " + scene + " --out " + out.string() + " --count 80 --print-scale 0.1");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("[masonry blocks]"), std::string::npos);
+  for (const char* f : {"report.json", "blocks.glb", "blocks.obj", "kit.3mf", "parts.json", "parts.csv", "pattern.svg",
+                        "render.png", "thrust.obj", "form.svg", "force.svg"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  const auto rep = nlohmann::json::parse(slurp(out / "report.json"));
+  const int blocks = rep["blocks"].get<int>();
+  EXPECT_NEAR(blocks, 80, 20);
+  EXPECT_EQ(rep["tessellation"]["invalid_solids"], 0);
+  EXPECT_TRUE(rep["time_tessellation_s"].is_number());
+  int stl = 0;
+  for (const auto& e : fs::directory_iterator(out / "stl")) stl += e.path().extension() == ".stl";
+  EXPECT_EQ(stl, blocks);
+  const auto parts = nlohmann::json::parse(slurp(out / "parts.json"));
+  EXPECT_EQ(int(parts["parts"].size()), blocks);
+  EXPECT_EQ(parts["units"]["print_scale"], 0.1);
+}
+
+TEST(Cli, BlocksBadInput) {
+  const std::string scene = masonry::test::data_path("scenes/generate.json");
+  struct Case {
+    std::string args, mention;
+  };
+  for (const Case& c : {Case{"--thickness -1", "/blocks/thickness"}, Case{"--size 5", "above half the span"},
+                        Case{"--formats stl,fbx", "--formats"}, Case{"--thickness 5", "radius of curvature"}}) {
+    const fs::path out = fresh_dir("blocks-bad");
+    const RunResult r = run("blocks " + scene + " --out " + out.string() + " --quiet " + c.args);
+    EXPECT_EQ(r.code, masonry::kExitInvalidInput) << c.args << ": " << r.output;
+    EXPECT_NE(r.output.find(c.mention), std::string::npos) << c.args << ": " << r.output;
+    EXPECT_FALSE(fs::exists(out)) << c.args;
+  }
+}
+
 }  // namespace
