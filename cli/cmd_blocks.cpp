@@ -2,6 +2,8 @@
 // exports for 3D printing (STL per block, parts manifest, 3MF kit) and game engines (GLB), OBJ,
 // the pattern in plan (SVG) and a render (PNG).
 #include <chrono>
+#include <fstream>
+#include <optional>
 #include <iostream>
 #include <set>
 #include <sstream>
@@ -24,6 +26,7 @@ struct BlocksArgs {
   double thickness = 0, size = 0, print_scale = 0;
   int count = 0;
   std::string formats = "stl,3mf,glb,obj";
+  std::string fit_from;
   bool quiet = false;
 };
 
@@ -40,19 +43,34 @@ int run_blocks(const BlocksArgs& a) {
       formats.insert(f);
     }
   }
-  FitStage fs = fit_stage(a.scene, a.sets, a.quiet, 8, "blocks");
-  const Scene& sc = fs.scene;
+  // The surface S: a fresh fit, or the thrust.obj of a previous `masonry fit` / `blocks` run.
+  std::optional<FitStage> fit;
+  Scene reused;
+  Eigen::MatrixX3d V;
+  Eigen::MatrixX3i T;
+  nlohmann::ordered_json previous_report;
+  if (a.fit_from.empty()) {
+    fit.emplace(fit_stage(a.scene, a.sets, a.quiet, 8, "blocks"));
+    V.resize(fit->net.form.rows(), 3);
+    V << fit->net.form, fit->net.z;
+    T = triangulate_faces(fit->final_form, fit->net.form);
+  } else {
+    reused = load_scene(a.scene, a.sets);
+    const LoadedMesh m = load_mesh(a.fit_from + "/thrust.obj", "--fit-from " + a.fit_from);
+    V = m.V;
+    T = m.F;
+    std::ifstream in(a.fit_from + "/report.json");
+    if (in) previous_report = nlohmann::ordered_json::parse(in, nullptr, false);
+    log("reusing the fitted surface of " + a.fit_from + " (" + std::to_string(V.rows()) + " vertices)");
+  }
+  const Scene& sc = fit ? fit->scene : reused;
   TessellationOptions to = sc.blocks;
   if (a.thickness != 0) to.thickness = a.thickness;
   if (a.count > 0) to.count = a.count, to.size = 0;
   if (a.size > 0) to.size = a.size;
   const double print_scale = a.print_scale > 0 ? a.print_scale : sc.print_scale;
-  to.form_spacing = fs.pf.generated ? fs.pf.generated->remesh.metrics.spacing
-                                    : std::sqrt(std::abs(signed_area(sc.domain.outer)) / std::max<Eigen::Index>(1, fs.pf.form.vertices.rows()));
-  // S as a height field: the fitted thrust network, triangulated.
-  Eigen::MatrixX3d V(fs.net.form.rows(), 3);
-  V << fs.net.form, fs.net.z;
-  const Eigen::MatrixX3i T = triangulate_faces(fs.final_form, fs.net.form);
+  to.form_spacing = fit && fit->pf.generated ? fit->pf.generated->remesh.metrics.spacing
+                                             : std::sqrt(std::abs(signed_area(sc.domain.outer)) / std::max<Eigen::Index>(1, V.rows()));
   std::shared_ptr<HeightField> S;
   try {
     S = make_mesh_field(V, T);
@@ -78,7 +96,8 @@ int run_blocks(const BlocksArgs& a) {
   ExportOptions eo;
   eo.print_scale = print_scale;
   eo.density_kg_m3 = sc.material.density_kg_m3;
-  nlohmann::ordered_json r = fs.report;
+  nlohmann::ordered_json r = fit ? fit->report : (previous_report.is_object() ? previous_report : nlohmann::ordered_json::object());
+  if (!fit) r["fit_from"] = a.fit_from;
   r["command"] = "blocks";
   r["blocks"] = m.blocks;
   r["time_tessellation_s"] = m.time_total_s;
@@ -94,6 +113,7 @@ int run_blocks(const BlocksArgs& a) {
                        {"removals_skipped", m.conflicts_kept},
                        {"max_sliding_chain_blocks", m.max_sliding_chain},
                        {"max_sliding_chain_quads", m.max_sliding_chain_quads},
+                       {"chain_breaks", m.chain_breaks},
                        {"non_convex_blocks", m.non_convex_blocks},
                        {"invalid_solids", m.invalid_solids},
                        {"volume_sum_m3", m.volume_sum},
@@ -104,9 +124,11 @@ int run_blocks(const BlocksArgs& a) {
                        {"print_scale", print_scale},
                        {"timings", {{"quad_mesh_s", m.time_quad_mesh_s}, {"pattern_s", m.time_pattern_s}, {"solids_s", m.time_solids_s}}}};
   AtomicOutputDir out(a.out);
-  out.write("thrust.obj", thrust_obj(fs.final_form, fs.net));
-  out.write("form.svg", form_svg(fs.final_form, fs.pf.topo, fs.net));
-  out.write("force.svg", force_svg(fs.final_form, fs.pf.topo, fs.net));
+  if (fit) {
+    out.write("thrust.obj", thrust_obj(fit->final_form, fit->net));
+    out.write("form.svg", form_svg(fit->final_form, fit->pf.topo, fit->net));
+    out.write("force.svg", force_svg(fit->final_form, fit->pf.topo, fit->net));
+  }
   out.write("pattern.svg", blocks_plan_svg(sc.domain, t));
   out.write("render.png", blocks_render_png(t));
   out.write("parts.json", parts_manifest_json(t, eo));
@@ -124,7 +146,7 @@ int run_blocks(const BlocksArgs& a) {
   out.commit();
   log("wrote " + a.out + "/{report.json, pattern.svg, render.png, parts.json, parts.csv" +
       (formats.count("stl") ? ", stl/" : "") + (formats.count("3mf") ? ", kit.3mf" : "") + (formats.count("glb") ? ", blocks.glb" : "") +
-      (formats.count("obj") ? ", blocks.obj" : "") + ", thrust.obj, form.svg, force.svg}");
+      (formats.count("obj") ? ", blocks.obj" : "") + (fit ? ", thrust.obj, form.svg, force.svg}" : "}"));
   return kExitOk;
 }
 
@@ -141,6 +163,7 @@ CLI::App* add_blocks_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--size", args->size, "Block size along the courses [m] (overrides --count)");
   cmd->add_option("--print-scale", args->print_scale, "Model length / real length for STL and 3MF (e.g. 0.1 for 1:10)");
   cmd->add_option("--formats", args->formats, "Comma list of stl, 3mf, glb, obj (default all)");
+  cmd->add_option("--fit-from", args->fit_from, "Reuse the fitted surface (thrust.obj) of a previous fit/blocks output folder");
   cmd->add_flag("--quiet,-q", args->quiet, "No progress on stderr");
   cmd->callback([args, &exit_code] { exit_code = guarded([&] { return run_blocks(*args); }); });
   return cmd;

@@ -30,3 +30,7 @@ target_link_libraries(masonry_generator
   PRIVATE SuiteSparse::CHOLMOD CGAL::CGAL assimp::assimp nlohmann_json::nlohmann_json muparser::muparser stb
           TinyGLTF::TinyGLTF minizip)
 masonry_set_warnings(masonry_generator)
+# CGAL headers trip GCC 12's -Wmaybe-uninitialized at -O2 with sanitizers (Epic_converter.h:141,
+# a default-constructed Line_2 returned in a pair); not our code.
+set_source_files_properties(src/domain_mesh_cgal.cpp src/curvature_cgal.cpp src/remesh_cgal.cpp src/blocks_cgal.cpp
+                            src/hausdorff_cgal.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")

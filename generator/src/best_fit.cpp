@@ -278,6 +278,15 @@ ThrustNetwork fit_thrust_network(const FormDiagram& form, const TnaTopology& top
   for (int v : topo.unsupported) net.final_energy += std::pow(z[v] - s[v], 2);
   net.self_supporting = w.minCoeff() >= -1e-9 * w.cwiseAbs().maxCoeff();
   net.status = net.stop_rule == "iteration_cap" ? "iteration_cap" : "converged";
+  {
+    // A network whose heights run away from the target by more than the plan diagonal (the
+    // scale r collapsed) is a failed fit, whatever the stop rule says.
+    const Eigen::VectorXd lo = net.form.colwise().minCoeff(), hi = net.form.colwise().maxCoeff();
+    const double plan_diag = (hi - lo).norm();
+    double worst = 0.0;
+    for (int v : topo.unsupported) worst = std::max(worst, std::abs(z[v] - s[v]));
+    if (!(worst <= plan_diag)) net.status = "diverged";
+  }
   net.time_finish_s = seconds_since(t0);
   return net;
 }

@@ -383,7 +383,6 @@ ExactReciprocity make_exactly_reciprocal(const Eigen::MatrixX2d& V, const TnaTop
   ExactReciprocity out;
   const SpMat A = horizontal_equilibrium_matrix(V, topo);
   const Eigen::VectorXd len = form_edges(V, topo).rowwise().norm();
-  const double force_scale = std::max((len.array() * w0.array().abs()).maxCoeff(), 1e-300);
   Eigen::VectorXd w = w0;
   if (A.rows() > 0) {
     // P_null(x) = x - A^T (A A^T + δI)^{-1} A x, refined: exact on the well-conditioned part of
@@ -398,6 +397,9 @@ ExactReciprocity make_exactly_reciprocal(const Eigen::MatrixX2d& V, const TnaTop
     AAt += 1e-14 * mean_diag * I;
     SpdSolver chol;
     if (!chol.factorize(AAt)) throw SolverError("horizontal equilibrium normal matrix not SPD");
+    // Refinement to round-off relative to the input forces; near-mechanism directions (σ² < δ)
+    // are left as they are (projecting them exactly would collapse w on near-mechanisms).
+    const double force_scale = std::max((len.array() * w0.array().abs()).maxCoeff(), 1e-300);
     auto project = [&](const Eigen::VectorXd& x) {
       Eigen::VectorXd y = x;
       for (int r = 0; r < 20; ++r) {
@@ -424,7 +426,8 @@ ExactReciprocity make_exactly_reciprocal(const Eigen::MatrixX2d& V, const TnaTop
     }
   }
   out.w = w;
-  out.horizontal_residual = A.rows() ? (A * w).cwiseAbs().maxCoeff() / force_scale : 0.0;
+  const double final_scale = std::max((len.array() * w.array().abs()).maxCoeff(), 1e-300);
+  out.horizontal_residual = A.rows() ? (A * w).cwiseAbs().maxCoeff() / final_scale : 0.0;
   out.max_correction = (w - w0).cwiseAbs().maxCoeff() / std::max(w0.cwiseAbs().maxCoeff(), 1e-300);
   out.min_w = w.size() ? w.minCoeff() : 0.0;
   const double wmax = w.size() ? w.cwiseAbs().maxCoeff() : 0.0;

@@ -106,10 +106,7 @@ std::string resolve(const std::string& scene_path, const std::string& rel) {
   return (fs::path(scene_path).parent_path() / p).lexically_normal().string();
 }
 
-struct LoadedMesh {
-  Eigen::MatrixX3d V;
-  Eigen::MatrixX3i F;
-};
+}  // namespace
 
 LoadedMesh load_mesh(const std::string& path, const std::string& where) {
   if (!fs::exists(path)) throw IoError(where + ": cannot open mesh file '" + path + "'");
@@ -153,6 +150,8 @@ LoadedMesh load_mesh(const std::string& path, const std::string& where) {
   for (size_t i = 0; i < kept.size(); ++i) m.F.row(static_cast<Eigen::Index>(i)) = kept[i].transpose();
   return m;
 }
+
+namespace {
 
 void set_path(Json& root, const std::string& dotted, const Json& value, const std::string& where) {
   Json* cur = &root;

@@ -194,8 +194,17 @@ StaggerResult stagger(const std::vector<std::vector<int>>& faces, const std::vec
   return out;
 }
 
-int longest_sliding_chain(const Eigen::MatrixX3d& P, const std::vector<std::vector<int>>& faces,
-                          const std::vector<char>& on_open, const Eigen::MatrixX2d& fdir) {
+namespace {
+
+struct Chain {
+  int length = 0;
+  std::array<int, 2> second{-1, -1};  // the chain's second edge (where it can be broken)
+};
+
+// Straight lines of "vertical" edges (|ê·F| < 0.5) starting at open-edge vertices, continued
+// through vertices within 30° of straight.
+std::vector<Chain> sliding_chains(const Eigen::MatrixX3d& P, const std::vector<std::vector<int>>& faces,
+                                  const std::vector<char>& on_open, const Eigen::MatrixX2d& fdir) {
   std::map<int, std::set<int>> adj;
   std::set<std::pair<int, int>> boundary;
   std::map<std::pair<int, int>, int> count;
@@ -212,12 +221,14 @@ int longest_sliding_chain(const Eigen::MatrixX3d& P, const std::vector<std::vect
     const Eigen::Vector2d F = (0.5 * (fdir.row(a) + fdir.row(b))).normalized();
     return std::abs(e.dot(F)) < 0.5;
   };
-  int best = 0;
+  std::vector<Chain> out;
   for (int s = 0; s < int(on_open.size()); ++s) {
     if (!on_open[size_t(s)] || !adj.count(s)) continue;
     for (int t : adj[s]) {
       if (boundary.count(ukey(s, t)) || !vertical(s, t)) continue;
-      int a = s, b = t, len = 1;
+      Chain ch;
+      int a = s, b = t;
+      ch.length = 1;
       for (int guard = 0; guard < 100000; ++guard) {
         const Eigen::Vector3d d = dir(a, b);
         int nxt = -1;
@@ -228,11 +239,21 @@ int longest_sliding_chain(const Eigen::MatrixX3d& P, const std::vector<std::vect
           if (cs > bestc) bestc = cs, nxt = c;
         }
         if (nxt < 0 || on_open[size_t(nxt)]) break;
-        a = b, b = nxt, ++len;
+        if (ch.length == 1) ch.second = {b, nxt};
+        a = b, b = nxt, ++ch.length;
       }
-      best = std::max(best, len);
+      out.push_back(ch);
     }
   }
+  return out;
+}
+
+}  // namespace
+
+int longest_sliding_chain(const Eigen::MatrixX3d& P, const std::vector<std::vector<int>>& faces,
+                          const std::vector<char>& on_open, const Eigen::MatrixX2d& fdir) {
+  int best = 0;
+  for (const auto& c : sliding_chains(P, faces, on_open, fdir)) best = std::max(best, c.length);
   return best;
 }
 
@@ -248,8 +269,8 @@ Tessellation tessellate(const Domain& domain, const HeightField& surface, const 
   const double span = (hi - lo).minCoeff();
   // Block = two quads of Q along the course: #B ≈ #quads / 2 ≈ A / (2 d²).
   const double d = o.size > 0 ? o.size : std::sqrt(A / (2.0 * std::max(1, o.count)));
-  if (o.form_spacing > 0 && d < 0.5 * o.form_spacing)
-    throw InvalidInput(where + ": block size " + std::to_string(d) + " m is below half the form-diagram edge length (" +
+  if (o.form_spacing > 0 && d < 0.25 * o.form_spacing)
+    throw InvalidInput(where + ": block size " + std::to_string(d) + " m is below a quarter of the form-diagram edge length (" +
                        std::to_string(o.form_spacing) + " m); use fewer blocks or a finer form diagram");
   if (d > 0.5 * span)
     throw InvalidInput(where + ": block size " + std::to_string(d) + " m is above half the span (" + std::to_string(span) +
@@ -405,12 +426,49 @@ Tessellation tessellate(const Domain& domain, const HeightField& surface, const 
     score[e] = std::abs(ed.dot(Eigen::Vector2d(std::cos(th), std::sin(th))));
   }
   T.metrics.max_sliding_chain_quads = longest_sliding_chain(T.points, T.quads, on_open, fdir);
-  const StaggerResult st = stagger(T.quads, edges, score);
+  StaggerResult st = stagger(T.quads, edges, score);
   T.removed = st.removed;
   T.metrics.removed_edges = int(st.removed.size());
   T.metrics.coloring_conflicts = st.conflicts;
   T.metrics.conflicts_kept = st.kept;
-  T.metrics.max_sliding_chain = longest_sliding_chain(T.points, st.faces, on_open, fdir);
+  // Past the paper: a straight head-joint line of two or more blocks from an open edge can still
+  // slide out where Q's courses turn; it is broken by merging the two blocks on its second edge.
+  std::vector<std::vector<int>> block_faces = st.faces;
+  for (int it = 0; it < 200; ++it) {
+    std::map<std::pair<int, int>, std::vector<int>> eb;
+    for (size_t b = 0; b < block_faces.size(); ++b)
+      for (size_t k = 0; k < block_faces[b].size(); ++k)
+        eb[ukey(block_faces[b][k], block_faces[b][(k + 1) % block_faces[b].size()])].push_back(int(b));
+    std::set<int> touched;
+    bool changed = false;
+    for (const auto& c : sliding_chains(T.points, block_faces, on_open, fdir)) {
+      if (c.length < 2) continue;
+      const auto it2 = eb.find(ukey(c.second[0], c.second[1]));
+      if (it2 == eb.end() || it2->second.size() != 2) continue;
+      const int i = it2->second[0], j = it2->second[1];
+      if (touched.count(i) || touched.count(j)) continue;
+      const std::vector<int> merged = merged_loop(block_faces, {i, j}, {ukey(c.second[0], c.second[1])});
+      if (merged.empty() || merged.size() > 10) continue;
+      bool convex = true;  // in plan, within 10°: a longer block in the course, not an L or a U
+      for (size_t k = 0; k < merged.size() && convex; ++k) {
+        const Eigen::Vector2d p0 = T.points.row(merged[(k + merged.size() - 1) % merged.size()]).head<2>(),
+                              p1 = T.points.row(merged[k]).head<2>(), p2 = T.points.row(merged[(k + 1) % merged.size()]).head<2>();
+        const Eigen::Vector2d u = p1 - p0, w = p2 - p1;
+        convex = u.x() * w.y() - u.y() * w.x() >= -std::sin(10.0 * M_PI / 180.0) * u.norm() * w.norm();
+      }
+      if (!convex) continue;
+      block_faces[size_t(i)] = merged;
+      block_faces[size_t(j)].clear();
+      touched.insert(i), touched.insert(j);
+      ++T.metrics.chain_breaks;
+      changed = true;
+    }
+    block_faces.erase(std::remove_if(block_faces.begin(), block_faces.end(), [](const auto& f) { return f.empty(); }),
+                      block_faces.end());
+    if (!changed) break;
+  }
+  T.metrics.max_sliding_chain = longest_sliding_chain(T.points, block_faces, on_open, fdir);
+  st.faces = block_faces;
   const int nb = int(st.faces.size());
   T.metrics.blocks = nb;
   T.info.resize(size_t(nb));

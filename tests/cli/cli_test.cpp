@@ -375,4 +375,19 @@ TEST(Cli, BlocksBadInput) {
   }
 }
 
+TEST(Cli, BlocksReuseAPreviousFit) {
+  const fs::path fitdir = fresh_dir("blocks-fit"), out = fresh_dir("blocks-reuse");
+  const std::string scene = masonry::test::data_path("scenes/generate.json");
+  ASSERT_EQ(run("fit " + scene + " --out " + fitdir.string() + " --quiet").code, 0);
+  const RunResult r = run("blocks " + scene + " --out " + out.string() + " --count 60 --formats glb --fit-from " + fitdir.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("reusing the fitted surface"), std::string::npos) << r.output;
+  const auto rep = nlohmann::json::parse(slurp(out / "report.json"));
+  EXPECT_EQ(rep["fit_from"], fitdir.string());
+  EXPECT_TRUE(rep.contains("max_relative_residual")) << "the previous fit's figures are carried over";
+  EXPECT_GT(rep["blocks"].get<int>(), 30);
+  const RunResult bad = run("blocks " + scene + " --out " + (out.string() + "-x") + " --fit-from /nonexistent");
+  EXPECT_EQ(bad.code, masonry::kExitIo) << bad.output;
+}
+
 }  // namespace

@@ -50,7 +50,8 @@ struct ThrustNetwork {
   Eigen::VectorXd loads;            // #V vertex loads [N] (downward), consistent with z
   // Outcome.
   std::string status;               // "converged", "iteration_cap", "not_reachable_in_compression",
-                                    // "tension_required"
+                                    // "tension_required", "diverged" (heights off the target by more
+                                    // than the plan diagonal: the scale collapsed)
   bool self_supporting = false;     // w >= 0 and equilibrium to round-off
   double initial_scale_r = 0.0;     // Eq. 15 r before the best fit
   double scale_r = 0.0;             // product of all scale corrections applied

@@ -30,6 +30,15 @@ std::shared_ptr<HeightField> make_expression_field(const std::string& expression
 /// or degenerate triangles, non-finite coordinates); `what` names the first offending triangle.
 std::shared_ptr<HeightField> make_mesh_field(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F);
 
+/// A triangle mesh read with assimp (any format it reads), polygons triangulated, coincident
+/// vertices welded, degenerate triangles dropped. \throws IoError (missing file), InvalidInput
+/// (unreadable) naming `where`.
+struct LoadedMesh {
+  Eigen::MatrixX3d V;
+  Eigen::MatrixX3i F;
+};
+LoadedMesh load_mesh(const std::string& path, const std::string& where);
+
 /// xy boundary of a height-field mesh: the longest boundary loop is the outer polygon
 /// (counter-clockwise), the others are holes (clockwise-agnostic, stored CCW).
 Domain mesh_xy_domain(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F);

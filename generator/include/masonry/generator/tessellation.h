@@ -58,6 +58,7 @@ struct TessellationMetrics {
   int coloring_conflicts = 0;   ///< G edges joining two nodes of the same colour (odd cycles)
   int conflicts_kept = 0;       ///< removals skipped (boundary edge, or a face would not stay simple)
   int max_sliding_chain = 0;    ///< longest straight head-joint chain from an open edge, in blocks
+  int chain_breaks = 0;         ///< blocks merged to break chains the 2-colouring left
   int max_sliding_chain_quads = 0;  ///< the same on Q before staggering (for comparison)
   int non_convex_blocks = 0;
   int invalid_solids = 0;
