@@ -107,6 +107,22 @@ bool contains(const Domain& domain, const Eigen::Vector2d& p, double tol) {
   return true;
 }
 
+double domain_area(const Domain& d) {
+  double a = std::abs(signed_area(d.outer));
+  for (const auto& h : d.holes) a -= std::abs(signed_area(h));
+  return a;
+}
+
+double domain_perimeter(const Domain& d) {
+  double p = 0;
+  auto loop = [&](const Polygon2& l) {
+    for (size_t i = 0; i < l.size(); ++i) p += (l[(i + 1) % l.size()] - l[i]).norm();
+  };
+  loop(d.outer);
+  for (const auto& h : d.holes) loop(h);
+  return p;
+}
+
 void validate_and_normalise(Domain& domain, const std::string& where) {
   auto check_loop = [&](Polygon2& poly, const std::string& w) {
     if (poly.size() < 3) throw InvalidInput(w + ": a polygon needs at least 3 points");

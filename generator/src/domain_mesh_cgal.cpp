@@ -44,12 +44,6 @@ double bbox_diag(const Domain& d) {
   return (hi - lo).norm();
 }
 
-double domain_area(const Domain& d) {
-  double a = std::abs(signed_area(d.outer));
-  for (const auto& h : d.holes) a -= std::abs(signed_area(h));
-  return a;
-}
-
 }  // namespace
 
 Eigen::Vector2d interior_point(const Polygon2& poly) {

@@ -13,22 +13,6 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
-double area_of(const Domain& d) {
-  double a = std::abs(signed_area(d.outer));
-  for (const auto& h : d.holes) a -= std::abs(signed_area(h));
-  return a;
-}
-
-double perimeter_of(const Domain& d) {
-  double p = 0;
-  auto loop = [&](const Polygon2& l) {
-    for (size_t i = 0; i < l.size(); ++i) p += (l[(i + 1) % l.size()] - l[i]).norm();
-  };
-  loop(d.outer);
-  for (const auto& h : d.holes) loop(h);
-  return p;
-}
-
 }  // namespace
 
 GeneratedForm generate_form_diagram(const Domain& domain, const HeightField& target,
@@ -37,7 +21,7 @@ GeneratedForm generate_form_diagram(const Domain& domain, const HeightField& tar
   const auto t0 = std::chrono::steady_clock::now();
   GeneratedForm g;
   const int N = std::max(4, opt.target_vertices);
-  const double A = area_of(domain), P = perimeter_of(domain);
+  const double A = domain_area(domain), P = domain_perimeter(domain);
   const double spacing = (0.5 * P + std::sqrt(0.25 * P * P + 4.0 * N * A)) / (2.0 * N);
   Eigen::Vector2d lo = domain.outer[0], hi = domain.outer[0];
   for (const auto& p : domain.outer) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);

@@ -394,21 +394,6 @@ RemeshMetrics graph_metrics(const FormDiagram& f, const DomainMesh& mesh, const 
   return m;
 }
 
-double domain_area(const Domain& d) {
-  double a = std::abs(signed_area(d.outer));
-  for (const auto& h : d.holes) a -= std::abs(signed_area(h));
-  return a;
-}
-double domain_perimeter(const Domain& d) {
-  double p = 0;
-  auto loop = [&](const Polygon2& l) {
-    for (size_t i = 0; i < l.size(); ++i) p += (l[(i + 1) % l.size()] - l[i]).norm();
-  };
-  loop(d.outer);
-  for (const auto& h : d.holes) loop(h);
-  return p;
-}
-
 // Interior vertices of valence 3 with two nearly collinear edges (T-junctions left where a
 // streamline was trimmed) force zero thrust in their stem. Moving each towards the centroid of
 // its neighbours turns it into a Y that can carry compression in all three edges. Boundary,

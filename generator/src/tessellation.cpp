@@ -28,21 +28,6 @@ struct UnionFind {
   int find(int x) { return p[size_t(x)] == x ? x : p[size_t(x)] = find(p[size_t(x)]); }
 };
 
-double area_of(const Domain& d) {
-  double a = std::abs(signed_area(d.outer));
-  for (const auto& h : d.holes) a -= std::abs(signed_area(h));
-  return a;
-}
-double perimeter_of(const Domain& d) {
-  double p = 0;
-  auto loop = [&](const Polygon2& l) {
-    for (size_t i = 0; i < l.size(); ++i) p += (l[(i + 1) % l.size()] - l[i]).norm();
-  };
-  loop(d.outer);
-  for (const auto& h : d.holes) loop(h);
-  return p;
-}
-
 // Loops of the boundary half-edges of a group of faces; empty when it is not one simple loop.
 std::vector<int> merged_loop(const std::vector<std::vector<int>>& faces, const std::vector<int>& group,
                              const std::set<std::pair<int, int>>& removed) {
@@ -263,7 +248,7 @@ Tessellation tessellate(const Domain& domain, const HeightField& surface, const 
   Tessellation T;
   if (!(o.thickness > 0) || !std::isfinite(o.thickness))
     throw InvalidInput(where + "/thickness: must be positive (got " + std::to_string(o.thickness) + ")");
-  const double A = area_of(domain), P = perimeter_of(domain);
+  const double A = domain_area(domain), P = domain_perimeter(domain);
   Eigen::Vector2d lo = domain.outer[0], hi = domain.outer[0];
   for (const auto& p : domain.outer) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
   const double span = (hi - lo).minCoeff();

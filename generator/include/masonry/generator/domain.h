@@ -15,6 +15,9 @@ struct Domain {
 
 /// Signed area (positive when counter-clockwise).
 double signed_area(const Polygon2& poly);
+/// Area of Ω (outer minus holes) and total length of its boundary loops.
+double domain_area(const Domain& domain);
+double domain_perimeter(const Domain& domain);
 /// Point-in-polygon (even-odd); points on the boundary count as inside.
 bool contains(const Polygon2& poly, const Eigen::Vector2d& p, double tol = 0.0);
 /// Inside the outer polygon and outside every hole (boundaries count as inside).
