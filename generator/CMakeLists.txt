@@ -34,3 +34,8 @@ masonry_set_warnings(masonry_generator)
 # a default-constructed Line_2 returned in a pair); not our code.
 set_source_files_properties(src/domain_mesh_cgal.cpp src/curvature_cgal.cpp src/remesh_cgal.cpp src/blocks_cgal.cpp
                             src/hausdorff_cgal.cpp PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
+if(MASONRY_ENABLE_SANITIZERS)
+  # CGAL's Arrangement_2 iterators downcast DCEL list nodes (Arrangement_2_iterators.h:293), which
+  # UBSan's vptr check reports inside CGAL; the rest of UBSan stays on for that file.
+  set_property(SOURCE src/remesh_cgal.cpp APPEND PROPERTY COMPILE_OPTIONS -fno-sanitize=vptr)
+endif()

@@ -571,12 +571,13 @@ Tessellation tessellate(const Domain& domain, const HeightField& surface, const 
     inf.mass = mass_properties(blk);
     // Concavity: largest distance of a vertex outside one of the block's face planes.
     double diam = 0, depth = 0;
-    for (int i = 0; i < 2 * k + 2; ++i)
-      for (int j = i + 1; j < 2 * k + 2; ++j) diam = std::max(diam, (blk.vertices.row(i) - blk.vertices.row(j)).norm());
+    const int nvb = int(blk.vertices.rows());
+    for (int i = 0; i < nvb; ++i)
+      for (int j = i + 1; j < nvb; ++j) diam = std::max(diam, (blk.vertices.row(i) - blk.vertices.row(j)).norm());
     for (const auto& face : blk.faces) {
       const Eigen::Vector3d a = blk.vertices.row(face[0]), bb = blk.vertices.row(face[1]), c = blk.vertices.row(face[2]);
       const Eigen::Vector3d n = (bb - a).cross(c - a).normalized();
-      for (int i = 0; i < 2 * k + 2; ++i) depth = std::max(depth, n.dot(Eigen::Vector3d(blk.vertices.row(i)) - a));
+      for (int i = 0; i < nvb; ++i) depth = std::max(depth, n.dot(Eigen::Vector3d(blk.vertices.row(i)) - a));
     }
     inf.concavity = diam > 0 ? depth / diam : 0.0;
     inf.convex = inf.concavity <= o.convex_tolerance;

@@ -8,7 +8,10 @@
 #include <set>
 
 #include "masonry/generator/errors.h"
+#include "masonry/generator/metrics.h"
+#include "masonry/generator/scene.h"
 #include "masonry/generator/tessellation.h"
+#include "test_util.h"
 
 using namespace masonry::gen;
 
@@ -145,5 +148,36 @@ TEST(Tessellation, BadInputIsRejected) {
     FAIL() << "thick shell accepted";
   } catch (const masonry::InvalidInput& e) {
     EXPECT_NE(std::string(e.what()).find("radius of curvature"), std::string::npos) << e.what();
+  }
+}
+
+
+TEST(Tessellation, EveryBundledTargetSceneGivesValidNonOverlappingBlocks) {
+  for (const char* name : {"default.json", "paraboloid.json", "dome.json", "fig6_heuristics.json"}) {
+    Scene sc = load_scene(masonry::test::scene_path(name), {"form_diagram={\"generate\":{\"vertices\":300}}", "fit.max_iterations=300"});
+    PreparedForm pf = build_form_diagram(sc);
+    const ThrustNetwork net = fit_thrust_network(pf.form, pf.topo, *sc.target, sc.fit);
+    FormDiagram ff = pf.form;
+    ff.vertices = net.form;
+    Eigen::MatrixX3d V(net.form.rows(), 3);
+    V << net.form, net.z;
+    const auto S = make_mesh_field(V, triangulate_faces(ff, net.form));
+    TessellationOptions o = sc.blocks;
+    o.count = 120;
+    o.domain_vertices = 4000;
+    const Tessellation t = tessellate(sc.domain, *S, sc.supports, o, name);
+    EXPECT_EQ(t.metrics.invalid_solids, 0) << name;
+    for (size_t b = 0; b < t.solids.size(); ++b) EXPECT_TRUE(t.checks[b].ok() && t.info[b].mass.volume > 0) << name << " block " << b;
+    EXPECT_NEAR(t.metrics.volume_sum / t.metrics.shell_volume, 1.0, 0.01) << name;
+    int pairs = 0;
+    for (size_t b = 0; b < t.solids.size(); b += 5)
+      for (int o2 : t.info[b].neighbours) {
+        EXPECT_FALSE(solids_overlap(t.solids[b], t.solids[size_t(o2)])) << name << " " << b << "-" << o2;
+        ++pairs;
+      }
+    EXPECT_GT(pairs, 10) << name;
+    std::printf("%-22s %d blocks, %d hexagons, volume ratio %.4f, chain %d (quads %d)\n", name, t.metrics.blocks,
+                t.metrics.hexagons, t.metrics.volume_sum / t.metrics.shell_volume, t.metrics.max_sliding_chain,
+                t.metrics.max_sliding_chain_quads);
   }
 }
