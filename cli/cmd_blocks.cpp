@@ -114,6 +114,7 @@ int run_blocks(const BlocksArgs& a) {
                        {"max_sliding_chain_blocks", m.max_sliding_chain},
                        {"max_sliding_chain_quads", m.max_sliding_chain_quads},
                        {"chain_breaks", m.chain_breaks},
+                       {"nonconvex_split", m.nonconvex_split},
                        {"non_convex_blocks", m.non_convex_blocks},
                        {"invalid_solids", m.invalid_solids},
                        {"volume_sum_m3", m.volume_sum},

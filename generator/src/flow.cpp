@@ -255,16 +255,20 @@ CreaseDetection detect_creases(const Domain& domain, const HeightField& target, 
         const Eigen::Vector2d e = end ? pts2.back() : pts2.front();
         const Eigen::Vector2d prev = end ? pts2[pts2.size() - 2] : pts2[1];
         const Eigen::Vector2d dir = (e - prev).normalized();
+        // Extended to just short of the boundary (0.05 h): a constraint ending on, or a rounding
+        // error away from, a boundary edge makes CGAL's mesher refine without end.
         const double tb = ray_to_boundary(domain, e, dir, 1.5 * std::max(min_spacing, h));
-        if (tb > 0) {
-          const Eigen::Vector2d q = e + tb * dir;
+        if (tb > 0.05 * h) {
+          const Eigen::Vector2d q = e + (tb - 0.05 * h) * dir;
           if (end) pts2.push_back(q); else pts2.insert(pts2.begin(), q);
         }
       }
       // Drop samples outside (numerically) and degenerate pieces.
       Polyline2 clean;
       for (const auto& p : c.points)
-        if (contains(domain, p, 1e-12) && (clean.empty() || (p - clean.back()).norm() > 1e-9 * h)) clean.push_back(p);
+        if (contains(domain, p) && domain_boundary_distance(domain, p) >= 0.04 * h &&
+            (clean.empty() || (p - clean.back()).norm() > 1e-9 * h))
+          clean.push_back(p);
       c.points = simplify(clean, 0.05 * h);
       const double len = polyline_length(c.points);
       if (len < min_length) {

@@ -95,7 +95,7 @@ std::vector<std::array<int, 3>> ear_clip(const std::vector<Eigen::Vector2d>& p) 
 }  // namespace
 
 StaggerResult stagger(const std::vector<std::vector<int>>& faces, const std::vector<std::array<int, 2>>& edges,
-                      const std::vector<double>& score) {
+                      const std::vector<double>& score, const std::function<bool(const std::vector<int>&)>& accept) {
   StaggerResult out;
   const int ne = int(edges.size());
   std::map<std::pair<int, int>, int> eid;
@@ -163,7 +163,8 @@ StaggerResult stagger(const std::vector<std::vector<int>>& faces, const std::vec
     std::vector<int> group = members[size_t(ga)];
     group.insert(group.end(), members[size_t(gb)].begin(), members[size_t(gb)].end());
     removed.insert(ukey(edges[size_t(e)][0], edges[size_t(e)][1]));
-    if (merged_loop(faces, group, removed).empty()) {
+    const std::vector<int> loop = merged_loop(faces, group, removed);
+    if (loop.empty() || (accept && !accept(loop))) {
       removed.erase(ukey(edges[size_t(e)][0], edges[size_t(e)][1]));
       ++out.kept;
       continue;
@@ -411,7 +412,16 @@ Tessellation tessellate(const Domain& domain, const HeightField& surface, const 
     score[e] = std::abs(ed.dot(Eigen::Vector2d(std::cos(th), std::sin(th))));
   }
   T.metrics.max_sliding_chain_quads = longest_sliding_chain(T.points, T.quads, on_open, fdir);
-  StaggerResult st = stagger(T.quads, edges, score);
+  auto convex_in_plan = [&](const std::vector<int>& loop) {  // within 10°: no L, U or zigzag blocks
+    for (size_t k = 0; k < loop.size(); ++k) {
+      const Eigen::Vector2d p0 = T.points.row(loop[(k + loop.size() - 1) % loop.size()]).head<2>(),
+                            p1 = T.points.row(loop[k]).head<2>(), p2 = T.points.row(loop[(k + 1) % loop.size()]).head<2>();
+      const Eigen::Vector2d u = p1 - p0, w = p2 - p1;
+      if (u.x() * w.y() - u.y() * w.x() < -std::sin(10.0 * M_PI / 180.0) * u.norm() * w.norm()) return false;
+    }
+    return true;
+  };
+  StaggerResult st = stagger(T.quads, edges, score, convex_in_plan);
   T.removed = st.removed;
   T.metrics.removed_edges = int(st.removed.size());
   T.metrics.coloring_conflicts = st.conflicts;
@@ -433,15 +443,7 @@ Tessellation tessellate(const Domain& domain, const HeightField& surface, const 
       const int i = it2->second[0], j = it2->second[1];
       if (touched.count(i) || touched.count(j)) continue;
       const std::vector<int> merged = merged_loop(block_faces, {i, j}, {ukey(c.second[0], c.second[1])});
-      if (merged.empty() || merged.size() > 10) continue;
-      bool convex = true;  // in plan, within 10°: a longer block in the course, not an L or a U
-      for (size_t k = 0; k < merged.size() && convex; ++k) {
-        const Eigen::Vector2d p0 = T.points.row(merged[(k + merged.size() - 1) % merged.size()]).head<2>(),
-                              p1 = T.points.row(merged[k]).head<2>(), p2 = T.points.row(merged[(k + 1) % merged.size()]).head<2>();
-        const Eigen::Vector2d u = p1 - p0, w = p2 - p1;
-        convex = u.x() * w.y() - u.y() * w.x() >= -std::sin(10.0 * M_PI / 180.0) * u.norm() * w.norm();
-      }
-      if (!convex) continue;
+      if (merged.empty() || merged.size() > 10 || !convex_in_plan(merged)) continue;
       block_faces[size_t(i)] = merged;
       block_faces[size_t(j)].clear();
       touched.insert(i), touched.insert(j);
@@ -451,6 +453,42 @@ Tessellation tessellate(const Domain& domain, const HeightField& surface, const 
     block_faces.erase(std::remove_if(block_faces.begin(), block_faces.end(), [](const auto& f) { return f.empty(); }),
                       block_faces.end());
     if (!changed) break;
+  }
+  // Blocks that are not convex in plan (irregular faces of Q near its cones) self-intersect once
+  // extruded along tilted normals: split them into convex pieces (ear clipping, then
+  // Hertel–Mehlhorn merging of adjacent triangles while the union stays convex).
+  {
+    std::vector<std::vector<int>> split;
+    for (const auto& f : block_faces) {
+      if (convex_in_plan(f)) {
+        split.push_back(f);
+        continue;
+      }
+      std::vector<Eigen::Vector2d> q2;
+      for (int v : f) q2.push_back(T.points.row(v).head<2>().transpose());
+      std::vector<std::vector<int>> parts;
+      for (const auto& tri : ear_clip(q2)) parts.push_back({f[size_t(tri[0])], f[size_t(tri[1])], f[size_t(tri[2])]});
+      for (bool merged = true; merged;) {
+        merged = false;
+        for (size_t i = 0; i < parts.size() && !merged; ++i)
+          for (size_t j = i + 1; j < parts.size() && !merged; ++j)
+            for (size_t k = 0; k < parts[i].size() && !merged; ++k) {
+              const int a = parts[i][k], b = parts[i][(k + 1) % parts[i].size()];
+              bool shared = false;
+              for (size_t l = 0; l < parts[j].size(); ++l)
+                shared = shared || (parts[j][l] == b && parts[j][(l + 1) % parts[j].size()] == a);
+              if (!shared) continue;
+              const std::vector<int> m = merged_loop(parts, {int(i), int(j)}, {ukey(a, b)});
+              if (m.empty() || !convex_in_plan(m)) continue;
+              parts[i] = m;
+              parts.erase(parts.begin() + long(j));
+              merged = true;
+            }
+      }
+      T.metrics.nonconvex_split += 1;
+      for (auto& p2 : parts) split.push_back(std::move(p2));
+    }
+    block_faces = std::move(split);
   }
   T.metrics.max_sliding_chain = longest_sliding_chain(T.points, block_faces, on_open, fdir);
   st.faces = block_faces;

@@ -10,6 +10,7 @@
 // interfaces coincide exactly.
 #include <Eigen/Core>
 #include <array>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -59,6 +60,7 @@ struct TessellationMetrics {
   int conflicts_kept = 0;       ///< removals skipped (boundary edge, or a face would not stay simple)
   int max_sliding_chain = 0;    ///< longest straight head-joint chain from an open edge, in blocks
   int chain_breaks = 0;         ///< blocks merged to break chains the 2-colouring left
+  int nonconvex_split = 0;      ///< blocks not convex in plan, split into convex pieces
   int max_sliding_chain_quads = 0;  ///< the same on Q before staggering (for comparison)
   int non_convex_blocks = 0;
   int invalid_solids = 0;
@@ -95,8 +97,10 @@ struct StaggerResult {
   std::vector<std::array<int, 2>> removed;
   int conflicts = 0, kept = 0;
 };
+/// `accept` may veto a merged block (e.g. one that is not convex in plan).
 StaggerResult stagger(const std::vector<std::vector<int>>& faces, const std::vector<std::array<int, 2>>& edges,
-                      const std::vector<double>& score);
+                      const std::vector<double>& score,
+                      const std::function<bool(const std::vector<int>&)>& accept = nullptr);
 
 /// Longest chain of consecutive "vertical" edges (score below 0.5·|e|) continuing straight
 /// (within 30°) through vertices, starting on `open` boundary vertices, counted in edges.
