@@ -37,11 +37,7 @@ int main(int argc, char** argv) {
     Scene sc = load_scene((scenes / name).string(), {"form_diagram={\"generate\":{}}"});
     PreparedForm pf = build_form_diagram(sc);
     const ThrustNetwork net = fit_thrust_network(pf.form, pf.topo, *sc.target, sc.fit);
-    FormDiagram ff = pf.form;
-    ff.vertices = net.form;
-    Eigen::MatrixX3d V(net.form.rows(), 3);
-    V << net.form, net.z;
-    const auto S = make_mesh_field(V, triangulate_faces(ff, net.form));
+    const auto S = thrust_surface_field(pf.form, net.form, net.z);
     for (int count : {250, 1000}) {
       std::cerr << "[bench_blocks] " << name << ": " << count << " blocks\n";
       TessellationOptions o = sc.blocks;

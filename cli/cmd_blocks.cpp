@@ -51,9 +51,6 @@ int run_blocks(const BlocksArgs& a) {
   nlohmann::ordered_json previous_report;
   if (a.fit_from.empty()) {
     fit.emplace(fit_stage(a.scene, a.sets, a.quiet, 8, "blocks"));
-    V.resize(fit->net.form.rows(), 3);
-    V << fit->net.form, fit->net.z;
-    T = triangulate_faces(fit->final_form, fit->net.form);
   } else {
     reused = load_scene(a.scene, a.sets);
     const LoadedMesh m = load_mesh(a.fit_from + "/thrust.obj", "--fit-from " + a.fit_from);
@@ -70,10 +67,10 @@ int run_blocks(const BlocksArgs& a) {
   if (a.size > 0) to.size = a.size;
   const double print_scale = a.print_scale > 0 ? a.print_scale : sc.print_scale;
   to.form_spacing = fit && fit->pf.generated ? fit->pf.generated->remesh.metrics.spacing
-                                             : std::sqrt(std::abs(signed_area(sc.domain.outer)) / std::max<Eigen::Index>(1, V.rows()));
+                                             : std::sqrt(std::abs(signed_area(sc.domain.outer)) / std::max<Eigen::Index>(1, fit ? fit->net.form.rows() : V.rows()));
   std::shared_ptr<HeightField> S;
   try {
-    S = make_mesh_field(V, T);
+    S = fit ? thrust_surface_field(fit->final_form, fit->net.form, fit->net.z) : make_mesh_field(V, T);
   } catch (const InvalidInput& e) {
     throw InvalidInput(a.scene + ": the fitted surface is not a height field: " + e.what());
   }

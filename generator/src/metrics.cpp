@@ -71,4 +71,11 @@ double bounding_box_diagonal(const Eigen::MatrixX2d& V, const Eigen::VectorXd& z
   return std::sqrt((hi - lo).squaredNorm() + std::pow(z.maxCoeff() - z.minCoeff(), 2));
 }
 
+std::shared_ptr<HeightField> thrust_surface_field(const FormDiagram& form, const Eigen::MatrixX2d& V,
+                                                  const Eigen::VectorXd& z) {
+  Eigen::MatrixX3d P(V.rows(), 3);
+  P << V, z;
+  return make_mesh_field(P, triangulate_faces(form, V));
+}
+
 }  // namespace masonry::gen

@@ -157,11 +157,7 @@ TEST(Tessellation, EveryBundledTargetSceneGivesValidNonOverlappingBlocks) {
     Scene sc = load_scene(masonry::test::scene_path(name), {"form_diagram={\"generate\":{\"vertices\":300}}", "fit.max_iterations=300"});
     PreparedForm pf = build_form_diagram(sc);
     const ThrustNetwork net = fit_thrust_network(pf.form, pf.topo, *sc.target, sc.fit);
-    FormDiagram ff = pf.form;
-    ff.vertices = net.form;
-    Eigen::MatrixX3d V(net.form.rows(), 3);
-    V << net.form, net.z;
-    const auto S = make_mesh_field(V, triangulate_faces(ff, net.form));
+    const auto S = thrust_surface_field(pf.form, net.form, net.z);
     TessellationOptions o = sc.blocks;
     o.count = 120;
     o.domain_vertices = 4000;

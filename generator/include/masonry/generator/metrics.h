@@ -1,6 +1,7 @@
 #pragma once
 // Table 1 metrics of a thrust network.
 #include <Eigen/Core>
+#include <memory>
 
 #include "masonry/generator/form_diagram.h"
 #include "masonry/generator/height_field.h"
@@ -16,6 +17,12 @@ double max_relative_residual(const Eigen::MatrixX2d& V, const Eigen::VectorXd& z
 /// Triangulation of the loaded faces of Γ lifted to z (fan from the face's first vertex for
 /// convex faces, ear clipping otherwise). #T x 3.
 Eigen::MatrixX3i triangulate_faces(const FormDiagram& form, const Eigen::MatrixX2d& V);
+
+/// The thrust surface S (plan positions V, heights z, Γ's loaded faces triangulated) as a
+/// height field, e.g. the target of the block remesh (§6).
+/// \throws InvalidInput when S is not a height field (folded plan).
+std::shared_ptr<HeightField> thrust_surface_field(const FormDiagram& form, const Eigen::MatrixX2d& V,
+                                                  const Eigen::VectorXd& z);
 
 /// Diagonal of the 3D bounding box of (V, z).
 double bounding_box_diagonal(const Eigen::MatrixX2d& V, const Eigen::VectorXd& z);
