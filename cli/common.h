@@ -4,7 +4,11 @@
 #include <string>
 #include <vector>
 
+#include <set>
+
+#include "masonry/generator/export.h"
 #include "masonry/generator/form_generate.h"
+#include "masonry/generator/tessellation.h"
 #include "masonry/generator/output.h"
 #include "masonry/generator/scene.h"
 #include "masonry/sim/assembly_scene.h"
@@ -30,6 +34,26 @@ struct FitStage {
 };
 FitStage fit_stage(const std::string& scene_path, const std::vector<std::string>& sets, bool quiet, int hausdorff_refine,
                    const std::string& tag);
+
+/// The blocks stage of `blocks` and `run`: S (a height field) → tessellation, checked (any
+/// invalid solid → InvalidInput naming /blocks/thickness); `report` is the report.json
+/// "tessellation" object.
+struct BlocksStage {
+  gen::TessellationOptions options;
+  gen::Tessellation t;
+  gen::ExportOptions export_options;
+  nlohmann::ordered_json report;
+};
+BlocksStage blocks_stage(const gen::Scene& sc, const gen::HeightField& surface, const gen::TessellationOptions& options,
+                         double print_scale, bool quiet, const std::string& tag);
+/// Parses "stl,3mf,glb,obj". \throws InvalidInput for another name.
+std::set<std::string> parse_formats(const std::string& list);
+/// pattern.svg, render.png, parts.json/.csv and the chosen exports (stl/, kit.3mf, blocks.glb, blocks.obj).
+void write_block_outputs(gen::AtomicOutputDir& out, const gen::Scene& sc, const BlocksStage& b, const std::set<std::string>& formats);
+/// S of a fit: the fitted thrust network as a height field. \throws InvalidInput naming the scene.
+std::shared_ptr<gen::HeightField> fitted_surface(const FitStage& fit);
+/// Γ's edge spacing of a fit (lower bound of the block size).
+double form_spacing(const FitStage& fit);
 
 /// report.json block of a generated form diagram: mesh, field and graph metrics, stage times.
 nlohmann::ordered_json generated_form_report(const gen::GeneratedForm& g);

@@ -1,4 +1,4 @@
-add_library(masonry_sim src/world.cpp src/assemblies.cpp src/protocols.cpp src/recording_io.cpp src/assembly_scene.cpp)
+add_library(masonry_sim src/world.cpp src/assemblies.cpp src/protocols.cpp src/recording_io.cpp src/assembly_scene.cpp src/generated_assembly.cpp)
 add_library(masonry::sim ALIAS masonry_sim)
 target_include_directories(masonry_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(masonry_sim PUBLIC Eigen3::Eigen masonry::generator PRIVATE PkgConfig::BULLET TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json stb)

@@ -46,20 +46,22 @@ MassProperties mass_properties(const Block& b) {
   return mp;
 }
 
-bool is_convex(const Block& b, double tol) {
+double concavity(const Block& b) {
   const double size = (b.vertices.colwise().maxCoeff() - b.vertices.colwise().minCoeff()).norm();
+  double worst = 0;
   for (const auto& f : b.faces) {
     Eigen::Vector3d n = Eigen::Vector3d::Zero();
     for (size_t k = 0; k < f.size(); ++k)
       n += Eigen::Vector3d(b.vertices.row(f[k])).cross(Eigen::Vector3d(b.vertices.row(f[(k + 1) % f.size()])));
-    if (n.norm() <= 0) return false;
+    if (n.norm() <= 0) return INFINITY;
     n.normalize();
     const double d = n.dot(b.vertices.row(f[0]).transpose());
-    for (Eigen::Index v = 0; v < b.vertices.rows(); ++v)
-      if (n.dot(b.vertices.row(v).transpose()) - d > tol * size) return false;
+    for (Eigen::Index v = 0; v < b.vertices.rows(); ++v) worst = std::max(worst, n.dot(b.vertices.row(v).transpose()) - d);
   }
-  return true;
+  return size > 0 ? worst / size : INFINITY;
 }
+
+bool is_convex(const Block& b, double tol) { return concavity(b) <= tol; }
 
 Block box_block(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
   Block b;

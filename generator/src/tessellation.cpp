@@ -243,6 +243,82 @@ int longest_sliding_chain(const Eigen::MatrixX3d& P, const std::vector<std::vect
   return best;
 }
 
+namespace {
+
+// Convex pieces a block collides as (empty: the block's hull is already inside every joint
+// plane within `tol`). Blocks have k corners (top rows 0..k-1, bottom k..2k-1) and, when star
+// shaped, the extrados/intrados centres (rows 2k, 2k+1): pieces are runs of consecutive fan
+// sectors, grown while every vertex stays inside all joint planes (a straight corner whose
+// two joint planes differ makes a crease a single hull would bridge into the neighbour).
+// Not star shaped: one prism per ear-clip triangle.
+std::vector<Block> collision_pieces(const Block& blk, int k, bool star, const std::vector<std::array<int, 3>>& tris, double tol) {
+  std::vector<std::pair<Eigen::Vector3d, double>> planes;  // joint planes, outward normal
+  for (int i = 0; i < k; ++i) {
+    const int j = (i + 1) % k;
+    const int q[4] = {k + i, k + j, j, i};
+    Eigen::Vector3d n = Eigen::Vector3d::Zero(), c = Eigen::Vector3d::Zero();
+    for (int a = 0; a < 4; ++a) {
+      n += Eigen::Vector3d(blk.vertices.row(q[a])).cross(Eigen::Vector3d(blk.vertices.row(q[(a + 1) % 4])));
+      c += blk.vertices.row(q[a]).transpose() / 4.0;
+    }
+    if (n.norm() <= 0) continue;
+    n.normalize();
+    planes.emplace_back(n, n.dot(c));
+  }
+  auto inside = [&](const std::vector<int>& rows) {
+    for (const auto& [n, d] : planes)
+      for (int r : rows)
+        if (n.dot(blk.vertices.row(r).transpose()) - d > tol) return false;
+    return true;
+  };
+  std::vector<int> all(static_cast<size_t>(blk.vertices.rows()));
+  for (size_t r = 0; r < all.size(); ++r) all[r] = int(r);
+  if (inside(all)) return {};
+  auto prism = [&](const std::vector<int>& rows_top, const std::vector<int>& rows_bot) {
+    Block p;  // convex by construction of the check; faces only for the record (hull in Bullet)
+    const int m = int(rows_top.size());
+    p.vertices.resize(2 * m, 3);
+    for (int i = 0; i < m; ++i) p.vertices.row(i) = blk.vertices.row(rows_top[size_t(i)]), p.vertices.row(m + i) = blk.vertices.row(rows_bot[size_t(i)]);
+    std::vector<int> top, bottom;
+    for (int i = 0; i < m; ++i) top.push_back(i), bottom.push_back(2 * m - 1 - i);
+    p.faces = {top, bottom};
+    for (int i = 0; i < m; ++i) p.faces.push_back({m + i, m + (i + 1) % m, (i + 1) % m, i});
+    return p;
+  };
+  std::vector<Block> out;
+  if (!star) {
+    for (const auto& t : tris) out.push_back(prism({t[0], t[1], t[2]}, {k + t[0], k + t[1], k + t[2]}));
+    return out;
+  }
+  // runs of sectors [s, e): corners s..e (mod k) plus the two centres
+  auto rows_of = [&](int s0, int len) {
+    std::vector<int> r = {2 * k, 2 * k + 1};
+    for (int i = 0; i <= len; ++i) r.push_back((s0 + i) % k), r.push_back(k + (s0 + i) % k);
+    return r;
+  };
+  std::vector<std::pair<int, int>> best;
+  for (int start = 0; start < k; ++start) {
+    std::vector<std::pair<int, int>> runs;
+    int s0 = start, done = 0;
+    while (done < k) {
+      int len = 1;
+      while (done + len < k && inside(rows_of(s0, len + 1))) ++len;
+      runs.emplace_back(s0, len);
+      s0 = (s0 + len) % k;
+      done += len;
+    }
+    if (best.empty() || runs.size() < best.size()) best = runs;
+  }
+  for (const auto& [s0, len] : best) {
+    std::vector<int> top = {2 * k}, bot = {2 * k + 1};
+    for (int i = 0; i <= len; ++i) top.push_back((s0 + i) % k), bot.push_back(k + (s0 + i) % k);
+    out.push_back(prism(top, bot));
+  }
+  return out;
+}
+
+}  // namespace
+
 Tessellation tessellate(const Domain& domain, const HeightField& surface, const std::vector<SupportSpec>& supports,
                         const TessellationOptions& o, const std::string& where) {
   const auto t0 = Clock::now();
@@ -555,12 +631,28 @@ Tessellation tessellate(const Domain& domain, const HeightField& surface, const 
   const auto ts = Clock::now();
   T.solids.resize(size_t(nb));
   T.checks.resize(size_t(nb));
+  T.pieces.resize(size_t(nb));
+  auto q2_tris = [&](const std::vector<int>& f, bool star_shaped) {
+    if (star_shaped) return std::vector<std::array<int, 3>>{};
+    std::vector<Eigen::Vector2d> q2;
+    for (int v : f) q2.push_back(T.points.row(v).head<2>().transpose());
+    return ear_clip(q2);
+  };
+  std::map<std::pair<int, int>, Eigen::Vector3d> corner_top, corner_bot;  // (block, pattern vertex)
   for (int b = 0; b < nb; ++b) {
     const auto& f = st.faces[size_t(b)];
     const int k = int(f.size());
     Block blk;
     blk.vertices.resize(2 * k + 2, 3);
-    for (int i = 0; i < k; ++i) blk.vertices.row(i) = top(f[size_t(i)]), blk.vertices.row(k + i) = bot(f[size_t(i)]);
+    // Side faces along the vertex normals of S: neighbours share their side faces exactly (the
+    // quads are twisted where the normals along an edge turn about it).
+    for (int i = 0; i < k; ++i) {
+      const int v = f[size_t(i)];
+      blk.vertices.row(i) = top(v).transpose();
+      blk.vertices.row(k + i) = bot(v).transpose();
+      corner_top[{b, v}] = top(v);
+      corner_bot[{b, v}] = bot(v);
+    }
     // Extrados and intrados: fans around the block's centre lifted onto S ± t/2 (a fan from a
     // corner would make degenerate triangles at the straight corners of a merged hexagon).
     {
@@ -605,6 +697,7 @@ Tessellation tessellate(const Domain& domain, const HeightField& surface, const 
         blk.faces.push_back({k + j, j, i});
       }
     }
+    T.pieces[size_t(b)] = collision_pieces(blk, k, star, q2_tris(f, star), 0.01 * o.thickness);
     BlockInfo& inf = T.info[size_t(b)];
     inf.mass = mass_properties(blk);
     // Concavity: largest distance of a vertex outside one of the block's face planes.
@@ -636,9 +729,11 @@ Tessellation tessellate(const Domain& domain, const HeightField& surface, const 
     const Eigen::Vector2d dir = (T.points.row(bq).head<2>() - T.points.row(a).head<2>()).normalized();
     const Eigen::Vector3d out(dir.y(), -dir.x(), 0.0);
     const double w = o.thickness;
+    const int blk = bs[0];
     Block s;
     s.vertices.resize(8, 3);
-    s.vertices.row(0) = bot(a), s.vertices.row(1) = bot(bq), s.vertices.row(2) = top(bq), s.vertices.row(3) = top(a);
+    s.vertices.row(0) = corner_bot.at({blk, a}).transpose(), s.vertices.row(1) = corner_bot.at({blk, bq}).transpose();
+    s.vertices.row(2) = corner_top.at({blk, bq}).transpose(), s.vertices.row(3) = corner_top.at({blk, a}).transpose();
     for (int i = 0; i < 4; ++i) s.vertices.row(4 + i) = s.vertices.row(i) + w * out.transpose();
     s.faces = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
     if (mass_properties(s).volume < 0)

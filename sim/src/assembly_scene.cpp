@@ -50,6 +50,48 @@ struct Reader {
   }
 };
 
+SimulationSpec read_simulation(const Json& j, const Reader& r) {
+  SimulationSpec spec;
+  const Json sim = j.value("simulation", Json::object());
+  if (!sim.is_object()) r.fail("/simulation", "expected an object");
+  r.known(sim, "/simulation",
+          {"preset", "friction", "time_step", "iterations", "gravity_ramp", "ramp_damping", "settle", "formwork_lower",
+           "formwork_strike", "collapse_displacement", "load_rate", "max_load_factor", "tilt_rate", "max_tilt",
+           "sleeping", "margin", "friction_anchors", "protocol", "load_block", "sample_rate", "quasi_static_release", "convex_tolerance"});
+  try {
+    spec.settings = preset(r.str(sim, "preset", "/simulation", "screening"));
+  } catch (const std::invalid_argument& e) {
+    r.fail("/simulation/preset", e.what());
+  }
+  auto& s = spec.settings;
+  const std::string P = "/simulation";
+  spec.friction = r.num(sim, "friction", P, spec.friction, 0.0, 10.0);
+  s.world.time_step_s = r.num(sim, "time_step", P, s.world.time_step_s, 0.0, 0.1, true);
+  s.world.solver_iterations = r.integer(sim, "iterations", P, s.world.solver_iterations, 1, 10000);
+  s.gravity_ramp_s = r.num(sim, "gravity_ramp", P, s.gravity_ramp_s, 0.0, 1e4, true);
+  s.ramp_damping = r.num(sim, "ramp_damping", P, s.ramp_damping, 0.0, 1e4);
+  s.settle_s = r.num(sim, "settle", P, s.settle_s, 0.0, 1e5);
+  s.formwork_lower_s = r.num(sim, "formwork_lower", P, s.formwork_lower_s, 0.0, 1e4);
+  s.formwork_strike = r.num(sim, "formwork_strike", P, s.formwork_strike, 0.0, 1.0);
+  s.collapse_displacement = r.num(sim, "collapse_displacement", P, s.collapse_displacement, 0.0, 1.0, true);
+  s.load_rate = r.num(sim, "load_rate", P, s.load_rate, 0.0, 1e3, true);
+  s.max_load_factor = r.num(sim, "max_load_factor", P, s.max_load_factor, 0.0, 1e4, true);
+  s.tilt_rate = r.num(sim, "tilt_rate", P, s.tilt_rate, 0.0, 1e3, true);
+  s.max_tilt = r.num(sim, "max_tilt", P, s.max_tilt, 0.0, 100.0, true);
+  s.sample_rate_hz = r.num(sim, "sample_rate", P, s.sample_rate_hz, 0.0, 1e4, true);
+  s.world.sleeping = r.boolean(sim, "sleeping", P, s.world.sleeping);
+  s.world.margin_m = r.num(sim, "margin", P, s.world.margin_m, 0.0, 1.0);
+  s.world.friction_anchors = r.boolean(sim, "friction_anchors", P, s.world.friction_anchors);
+  s.quasi_static_release = r.boolean(sim, "quasi_static_release", P, s.quasi_static_release);
+  s.convex_tolerance = r.num(sim, "convex_tolerance", P, s.convex_tolerance, 0.0, 0.5);
+  spec.protocol = r.str(sim, "protocol", P, spec.protocol);
+  if (spec.protocol != "formwork" && spec.protocol != "point-load" && spec.protocol != "tilt")
+    r.fail("/simulation/protocol", "expected formwork, point-load or tilt");
+  spec.load_block = r.integer(sim, "load_block", P, -1, -1, 1000000);
+
+  return spec;
+}
+
 }  // namespace
 
 bool has_assembly(const std::string& text) {
@@ -79,42 +121,11 @@ AssemblyScene parse_assembly_scene(const std::string& text, const std::string& p
     r.known(j["material"], "/material", {"density", "thickness", "gravity"});
     density = r.num(j["material"], "density", "/material", density, 0.0, 1e6, true);
   }
-  // simulation settings
-  const Json sim = j.value("simulation", Json::object());
-  if (!sim.is_object()) r.fail("/simulation", "expected an object");
-  r.known(sim, "/simulation",
-          {"preset", "friction", "time_step", "iterations", "gravity_ramp", "ramp_damping", "settle", "formwork_lower",
-           "formwork_strike", "collapse_displacement", "load_rate", "max_load_factor", "tilt_rate", "max_tilt",
-           "sleeping", "margin", "friction_anchors", "protocol", "load_block", "sample_rate", "quasi_static_release"});
-  try {
-    sc.settings = preset(r.str(sim, "preset", "/simulation", "screening"));
-  } catch (const std::invalid_argument& e) {
-    r.fail("/simulation/preset", e.what());
-  }
-  auto& s = sc.settings;
-  const std::string P = "/simulation";
-  const double friction = r.num(sim, "friction", P, 0.8, 0.0, 10.0);
-  s.world.time_step_s = r.num(sim, "time_step", P, s.world.time_step_s, 0.0, 0.1, true);
-  s.world.solver_iterations = r.integer(sim, "iterations", P, s.world.solver_iterations, 1, 10000);
-  s.gravity_ramp_s = r.num(sim, "gravity_ramp", P, s.gravity_ramp_s, 0.0, 1e4, true);
-  s.ramp_damping = r.num(sim, "ramp_damping", P, s.ramp_damping, 0.0, 1e4);
-  s.settle_s = r.num(sim, "settle", P, s.settle_s, 0.0, 1e5);
-  s.formwork_lower_s = r.num(sim, "formwork_lower", P, s.formwork_lower_s, 0.0, 1e4);
-  s.formwork_strike = r.num(sim, "formwork_strike", P, s.formwork_strike, 0.0, 1.0);
-  s.collapse_displacement = r.num(sim, "collapse_displacement", P, s.collapse_displacement, 0.0, 1.0, true);
-  s.load_rate = r.num(sim, "load_rate", P, s.load_rate, 0.0, 1e3, true);
-  s.max_load_factor = r.num(sim, "max_load_factor", P, s.max_load_factor, 0.0, 1e4, true);
-  s.tilt_rate = r.num(sim, "tilt_rate", P, s.tilt_rate, 0.0, 1e3, true);
-  s.max_tilt = r.num(sim, "max_tilt", P, s.max_tilt, 0.0, 100.0, true);
-  s.sample_rate_hz = r.num(sim, "sample_rate", P, s.sample_rate_hz, 0.0, 1e4, true);
-  s.world.sleeping = r.boolean(sim, "sleeping", P, s.world.sleeping);
-  s.world.margin_m = r.num(sim, "margin", P, s.world.margin_m, 0.0, 1.0);
-  s.world.friction_anchors = r.boolean(sim, "friction_anchors", P, s.world.friction_anchors);
-  s.quasi_static_release = r.boolean(sim, "quasi_static_release", P, s.quasi_static_release);
-  sc.protocol = r.str(sim, "protocol", P, sc.protocol);
-  if (sc.protocol != "formwork" && sc.protocol != "point-load" && sc.protocol != "tilt")
-    r.fail("/simulation/protocol", "expected formwork, point-load or tilt");
-  sc.load_block = r.integer(sim, "load_block", P, -1, -1, 1000000);
+  const SimulationSpec spec = read_simulation(j, r);
+  sc.settings = spec.settings;
+  sc.protocol = spec.protocol;
+  sc.load_block = spec.load_block;
+  const double friction = spec.friction;
 
   // assembly
   const Json& a = j["assembly"];
@@ -171,6 +182,19 @@ AssemblyScene parse_assembly_scene(const std::string& text, const std::string& p
   if (sc.load_block >= static_cast<int>(sc.assembly.blocks.size()))
     r.fail("/simulation/load_block", "out of range (the assembly has " + std::to_string(sc.assembly.blocks.size()) + " blocks)");
   return sc;
+}
+
+SimulationSpec parse_simulation(const std::string& text, const std::string& path, std::vector<std::string>* warnings) {
+  std::vector<std::string> local;
+  const Reader r{path.empty() ? std::string("<scene>") : path, warnings ? warnings : &local};
+  Json j;
+  try {
+    j = Json::parse(text);
+  } catch (const Json::parse_error& e) {
+    r.fail("/", std::string("malformed JSON: ") + e.what());
+  }
+  if (!j.is_object()) r.fail("/", "a scene must be a JSON object");
+  return read_simulation(j, r);
 }
 
 }  // namespace masonry::sim

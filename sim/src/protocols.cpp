@@ -88,9 +88,15 @@ struct Scene {
       if (!(mp.volume > 0))
         throw std::invalid_argument("block " + std::to_string(b) + " has zero or negative volume (" +
                                     std::to_string(mp.volume) + " m^3)");
-      if (!gen::is_convex(a.blocks[b], 1e-6))
-        throw std::invalid_argument("block " + std::to_string(b) + " is not convex (compound shapes not yet supported)");
-      blocks.push_back(world.add_block(scaled(a.blocks[b]), BodyKind::Dynamic, a.density_kg_m3, a.friction));
+      const bool has_pieces = b < a.block_pieces.size() && !a.block_pieces[b].empty();
+      if (const double c = gen::concavity(a.blocks[b]); !has_pieces && !(c <= s.convex_tolerance))
+        throw std::invalid_argument("block " + std::to_string(b) + " is not convex: concavity " + std::to_string(c) +
+                                    " of its size, above simulation.convex_tolerance = " + std::to_string(s.convex_tolerance) +
+                                    " (compound shapes not supported)");
+      std::vector<gen::Block> pieces;
+      if (has_pieces)
+        for (const auto& piece : a.block_pieces[b]) pieces.push_back(scaled(piece));
+      blocks.push_back(world.add_block(scaled(a.blocks[b]), pieces, BodyKind::Dynamic, a.density_kg_m3, a.friction));
       x0.push_back(world.state(blocks.back()).position);
       weight += world.mass(blocks.back()) * g;
     }
@@ -137,10 +143,12 @@ double run_for(Scene& sc, const SimSettings& s, double seconds, Recording* rec, 
   const double dt = s.world.time_step_s;
   const int steps = static_cast<int>(std::ceil(seconds / dt));
   const int every = std::max(1, static_cast<int>(std::round(1.0 / (s.sample_rate_hz * dt))));
+  const int per_second = std::max(1, static_cast<int>(std::round(1.0 / dt)));
   for (int i = 0; i < steps; ++i) {
     each(i * dt);
     sc.world.step();
     if (rec && (i % every == 0)) sc.record(rec);
+    if (s.progress && (i + 1) % per_second == 0) s.progress(sc.world.time_s() * sc.time_unit, sc.max_disp() / sc.L);
     if (stop()) return (i + 1) * dt;
   }
   return steps * dt;

@@ -22,6 +22,7 @@ struct World::Impl {
   btSequentialImpulseConstraintSolver solver;
   btDiscreteDynamicsWorld world{&dispatcher, &broadphase, &solver, &config};
   struct Body {
+    std::vector<std::unique_ptr<btCollisionShape>> children;  // of a compound shape
     std::unique_ptr<btCollisionShape> shape;
     std::unique_ptr<btDefaultMotionState> motion;
     std::unique_ptr<btRigidBody> body;
@@ -72,6 +73,11 @@ World::World(const WorldDef& def) : impl_(std::make_unique<Impl>()) {
 World::~World() = default;
 
 BodyId World::add_block(const gen::Block& block, BodyKind kind, double density, double friction) {
+  return add_block(block, {}, kind, density, friction);
+}
+
+BodyId World::add_block(const gen::Block& block, const std::vector<gen::Block>& pieces, BodyKind kind, double density,
+                        double friction) {
   const gen::MassProperties mp = gen::mass_properties(block);
   if (!(mp.volume > 0)) throw std::invalid_argument("block has zero or negative volume");
   if (friction < 0) throw std::invalid_argument("friction must be >= 0");
@@ -79,31 +85,46 @@ BodyId World::add_block(const gen::Block& block, BodyKind kind, double density, 
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(mp.inertia);
   Eigen::Matrix3d R = es.eigenvectors();
   if (R.determinant() < 0) R.col(2) = -R.col(2);
-  auto hull = std::make_unique<btConvexHullShape>();
-  for (Eigen::Index v = 0; v < block.vertices.rows(); ++v) {
-    const Eigen::Vector3d local = R.transpose() * (block.vertices.row(v).transpose() - mp.centroid);
-    hull->addPoint(bt(local), false);
+  auto make_hull = [&](const gen::Block& g) {
+    auto hull = std::make_unique<btConvexHullShape>();
+    for (Eigen::Index v = 0; v < g.vertices.rows(); ++v) {
+      const Eigen::Vector3d local = R.transpose() * (g.vertices.row(v).transpose() - mp.centroid);
+      hull->addPoint(bt(local), false);
+    }
+    hull->recalcLocalAabb();
+    hull->setMargin(impl_->def.margin_m);
+    hull->initializePolyhedralFeatures();
+    return hull;
+  };
+  Impl::Body b;
+  if (pieces.size() <= 1) {
+    b.shape = make_hull(pieces.empty() ? block : pieces[0]);
+  } else {
+    auto compound = std::make_unique<btCompoundShape>(true, static_cast<int>(pieces.size()));
+    btTransform id;
+    id.setIdentity();
+    for (const auto& piece : pieces) {
+      b.children.push_back(make_hull(piece));
+      compound->addChildShape(id, b.children.back().get());
+    }
+    compound->setMargin(impl_->def.margin_m);
+    b.shape = std::move(compound);
   }
-  hull->recalcLocalAabb();
-  hull->setMargin(impl_->def.margin_m);
-  hull->initializePolyhedralFeatures();
   btTransform tr;
   tr.setIdentity();
   tr.setOrigin(bt(mp.centroid));
   const Eigen::Quaterniond q(R);
   tr.setRotation(btQuaternion(q.x(), q.y(), q.z(), q.w()));
-  Impl::Body b;
   b.kind = kind;
   b.initial = tr;
   b.motion = std::make_unique<btDefaultMotionState>(tr);
   const double mass = kind == BodyKind::Dynamic ? density * mp.volume : 0.0;
   const btVector3 inertia = kind == BodyKind::Dynamic ? bt(density * es.eigenvalues()) : btVector3(0, 0, 0);
-  btRigidBody::btRigidBodyConstructionInfo info(mass, b.motion.get(), hull.get(), inertia);
+  btRigidBody::btRigidBodyConstructionInfo info(mass, b.motion.get(), b.shape.get(), inertia);
   info.m_friction = std::sqrt(friction);  // Bullet combines friction as the product
   info.m_restitution = 0.0;
   info.m_rollingFriction = 0.0;
   info.m_spinningFriction = 0.0;
-  b.shape = std::move(hull);
   b.body = std::make_unique<btRigidBody>(info);
   int flags = b.body->getCollisionFlags();
   if (impl_->def.friction_anchors) flags |= btCollisionObject::CF_HAS_FRICTION_ANCHOR;

@@ -277,9 +277,35 @@ TEST(Run, AssemblySceneGivesBothVerdicts) {
               0.1 * rep["static_load_factor"].get<double>());
   for (const char* f : {"collapse.glb", "sequence.csv", "equilibrium.svg", "frame_00.png", "frame_05.png"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
-  const fs::path none = fresh_dir("run-target");
-  EXPECT_EQ(run("run " + masonry::test::data_path("scenes/base.json") + " --out " + none.string()).code,
-            masonry::kExitInvalidInput);
+}
+
+TEST(Run, TargetSceneGoesFromSurfaceToBulletVerdict) {
+  // Small dome: form diagram -> fit -> ~40 blocks -> Bullet formwork removal + point load.
+  const fs::path out = fresh_dir("run-target");
+  const std::string scene = masonry::test::data_path("scenes/base.json");
+  const std::string fast = " -q --set blocks.count=40 --set blocks.thickness=0.08 --set simulation.settle=1.5"
+                           " --set simulation.load_rate=0.6 --set simulation.gravity_ramp=1.0";
+  const RunResult r = run("run " + scene + " --out " + out.string() + fast);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto rep = nlohmann::json::parse(slurp(out / "report.json"));
+  EXPECT_TRUE(rep["stable"].get<bool>()) << rep["max_displacement"];
+  EXPECT_LT(rep["max_displacement"].get<double>(), 0.005);
+  EXPECT_GT(rep["collapse_load_factor"].get<double>(), 0.0);
+  EXPECT_GT(rep["blocks"].get<int>(), 20);
+  // physical law: the weight Bullet carried is density x g x the blocks' volume (dynamic blocks;
+  // every block of this dome is dynamic: boundary-supported blocks sit on abutments)
+  EXPECT_EQ(rep["simulation"]["fixed_springers"].get<int>(), 0);
+  EXPECT_NEAR(rep["simulation"]["total_weight_N"].get<double>(),
+              2000.0 * 9.81 * rep["tessellation"]["volume_sum_m3"].get<double>(),
+              1e-6 * rep["simulation"]["total_weight_N"].get<double>());
+  for (const char* f : {"form.svg", "force.svg", "pattern.svg", "render.png", "blocks.glb", "parts.json", "collapse.glb",
+                        "sequence.csv", "frame_00.png", "frame_05.png", "thrust.obj"})
+    EXPECT_TRUE(fs::exists(out / f)) << f;
+  // a bad simulation key fails before any work, with no output
+  const fs::path none = fresh_dir("run-bad");
+  const RunResult bad = run("run " + scene + " --out " + none.string() + " --set simulation.preset=bogus");
+  EXPECT_EQ(bad.code, masonry::kExitInvalidInput);
+  EXPECT_NE(bad.output.find("/simulation/preset"), std::string::npos) << bad.output;
   EXPECT_FALSE(fs::exists(none));
 }
 

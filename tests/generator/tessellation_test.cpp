@@ -3,6 +3,8 @@
 // volume = area × thickness, zero pairwise intersection volume (CGAL corefinement).
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include <cmath>
 #include <map>
 #include <set>
@@ -20,6 +22,7 @@ namespace {
 Domain square(double s = 1.0) { return {{{-s, -s}, {s, -s}, {s, s}, {-s, s}}, {}}; }
 
 }  // namespace
+
 
 TEST(Stagger, RegularGridBecomesRunningBond) {
   // n x m grid of unit quads, courses along x (F = x): vertical edges are the candidates.
@@ -172,6 +175,16 @@ TEST(Tessellation, EveryBundledTargetSceneGivesValidNonOverlappingBlocks) {
         ++pairs;
       }
     EXPECT_GT(pairs, 10) << name;
+    // Collision pieces (a physics engine's convex shapes) stay inside the block's joint planes:
+    // every piece's vertices are vertices of the block.
+    for (size_t b = 0; b < t.solids.size(); ++b)
+      for (const auto& piece : t.pieces[b])
+        for (Eigen::Index v = 0; v < piece.vertices.rows(); ++v) {
+          double dmin = INFINITY;
+          for (Eigen::Index w = 0; w < t.solids[b].vertices.rows(); ++w)
+            dmin = std::min(dmin, (piece.vertices.row(v) - t.solids[b].vertices.row(w)).norm());
+          ASSERT_EQ(dmin, 0.0) << name << " block " << b;
+        }
     std::printf("%-22s %d blocks, %d hexagons, volume ratio %.4f, chain %d (quads %d)\n", name, t.metrics.blocks,
                 t.metrics.hexagons, t.metrics.volume_sum / t.metrics.shell_volume, t.metrics.max_sliding_chain,
                 t.metrics.max_sliding_chain_quads);

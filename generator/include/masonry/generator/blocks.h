@@ -23,6 +23,10 @@ struct MassProperties {
 /// Negative volume means inward-oriented faces.
 MassProperties mass_properties(const Block& block);
 
+/// Largest distance of a vertex outside the plane of a face (Newell normal), over the
+/// bounding-box diagonal: 0 for a convex block (INFINITY for a degenerate face).
+double concavity(const Block& block);
+
 /// True when every vertex lies on the inner side of every face plane within `tol` (relative
 /// to the block's size): the block may be simulated as its convex hull.
 bool is_convex(const Block& block, double tol = 1e-9);
@@ -38,6 +42,8 @@ Block prism_xz(const std::vector<Eigen::Vector2d>& polygon_xz, double y0, double
 struct BlockAssembly {
   std::string name;
   std::vector<Block> blocks;
+  std::vector<std::vector<Block>> block_pieces;  // per block: convex pieces it collides as
+                                                 // (empty or missing: its own convex hull)
   std::vector<Block> supports;   // static (ground, pillars, walls)
   std::vector<Block> formwork;   // static/kinematic, removed by the formwork protocol
   double density_kg_m3 = 2000.0;

@@ -78,6 +78,9 @@ struct Tessellation {
   std::vector<Block> solids;             ///< #B closed triangle meshes, outward
   std::vector<BlockInfo> info;           ///< #B
   std::vector<SolidCheck> checks;        ///< #B
+  /// #B: convex pieces each block collides as in a physics engine (empty: the block's own
+  /// convex hull stays inside its joint planes); pieces share the block's vertices.
+  std::vector<std::vector<Block>> pieces;
   std::vector<Block> supports;           ///< static abutments under supported block faces
   std::vector<std::vector<int>> open_edge_points;  ///< open-boundary chains (pattern vertex ids)
   TessellationMetrics metrics;

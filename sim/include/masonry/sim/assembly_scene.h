@@ -18,6 +18,18 @@ struct AssemblyScene {
   std::vector<std::string> warnings;
 };
 
+/// The `simulation` key of any scene (assembly or target): preset, settings, friction,
+/// protocol, load block. Unknown keys go to `warnings`.
+struct SimulationSpec {
+  SimSettings settings;
+  double friction = 0.8;              // Coulomb μ between any two bodies
+  std::string protocol = "formwork";
+  int load_block = -1;                // -1: the assembly's own choice
+};
+/// \throws masonry::InvalidInput naming `path` and the JSON path.
+SimulationSpec parse_simulation(const std::string& json_text, const std::string& path,
+                                std::vector<std::string>* warnings = nullptr);
+
 /// True when the scene JSON text has an `assembly` key.
 bool has_assembly(const std::string& json_text);
 

@@ -2,6 +2,7 @@
 // Stability protocols (pure functions of assembly and settings): formwork removal, point-load
 // ramp, tilt (horizontal acceleration) ramp, with an optional recorded sequence.
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,15 @@ struct SimSettings {
   double tilt_rate = 0.02;                 // tilt: λ = a/g per second
   double max_tilt = 2.0;
   double sample_rate_hz = 30.0;            // recorded sequence
+  double convex_tolerance = 0.5;           // blocks are simulated as their convex hulls; blocks whose
+                                           // concavity (max depth of a vertex outside a face plane
+                                           // over the block size) exceeds this are rejected. Shell
+                                           // blocks are concave only on the intrados/extrados
+                                           // (curvature); their planar joints keep the hulls of
+                                           // neighbours apart, so the hull changes no contact
+  /// Called about once per simulated second with the model time [s] and the largest block
+  /// displacement over the characteristic length (progress lines on stderr); may be empty.
+  std::function<void(double model_time_s, double max_displacement)> progress;
 };
 
 /// "screening" (240 Hz, 50 iterations, 2 s ramp) or "reference" (1000 Hz, 20 iterations,

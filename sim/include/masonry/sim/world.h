@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "masonry/generator/blocks.h"
 
@@ -50,6 +51,10 @@ class World {
   /// polyhedron (origin at the centroid, principal axes). Static and kinematic bodies ignore
   /// the density. \throws std::invalid_argument for a block with volume <= 0.
   BodyId add_block(const gen::Block& block, BodyKind kind, double density_kg_m3, double friction);
+  /// The same body (mass properties of `block`) colliding as the union of the convex hulls
+  /// of `pieces` (a convex decomposition of a non-convex block; Bullet compound shape).
+  BodyId add_block(const gen::Block& block, const std::vector<gen::Block>& pieces, BodyKind kind, double density_kg_m3,
+                   double friction);
   /// Dynamic box with half extents [m] and mass [kg] at `centre` (Bullet's own inertia).
   BodyId add_box(const Eigen::Vector3d& half_extents, double mass_kg, const Eigen::Vector3d& centre);
   /// Static ground plane z = height.

@@ -1,0 +1,93 @@
+#include "masonry/sim/generated_assembly.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <stdexcept>
+
+namespace masonry::sim {
+
+namespace {
+
+// Slab under the intrados of `solid` (vertices k..2k-1 are the intrados corners, in plan
+// counter-clockwise order), `depth` deep along −z.
+gen::Block formwork_slab(const gen::Block& solid, int k, double depth) {
+  gen::Block f;
+  f.vertices.resize(2 * k, 3);
+  for (int i = 0; i < k; ++i) {
+    f.vertices.row(i) = solid.vertices.row(k + i);
+    f.vertices.row(k + i) = solid.vertices.row(k + i) - Eigen::RowVector3d(0, 0, depth);
+  }
+  std::vector<int> top, bottom;
+  for (int i = 0; i < k; ++i) top.push_back(i), bottom.push_back(2 * k - 1 - i);
+  f.faces = {top, bottom};
+  for (int i = 0; i < k; ++i) {
+    const int j = (i + 1) % k;
+    f.faces.push_back({i, k + i, k + j, j});
+  }
+  if (gen::mass_properties(f).volume < 0)
+    for (auto& face : f.faces) std::reverse(face.begin(), face.end());
+  return f;
+}
+
+}  // namespace
+
+GeneratedAssembly assembly_from_tessellation(const gen::Tessellation& t, const GeneratedAssemblyOptions& o) {
+  GeneratedAssembly g;
+  Assembly& a = g.assembly;
+  a.density_kg_m3 = o.density_kg_m3;
+  a.friction = o.friction;
+  a.supports = t.supports;
+  g.abutments = static_cast<int>(t.supports.size());
+  // Pattern edges on the boundary (one block) with both ends supported: abutted faces.
+  std::map<std::pair<int, int>, int> edge_count;
+  for (const auto& inf : t.info)
+    for (size_t k = 0; k < inf.polygon.size(); ++k) {
+      const int u = inf.polygon[k], v = inf.polygon[(k + 1) % inf.polygon.size()];
+      edge_count[{std::min(u, v), std::max(u, v)}]++;
+    }
+  const double thickness = [&] {
+    // the solids span ± t/2 along the normals: top row i and bottom row k+i
+    if (t.solids.empty()) return 0.0;
+    const int k = static_cast<int>(t.info[0].polygon.size());
+    return (t.solids[0].vertices.row(0) - t.solids[0].vertices.row(k)).norm();
+  }();
+  const double depth = o.formwork_depth > 0 ? o.formwork_depth : thickness;
+  for (size_t b = 0; b < t.solids.size(); ++b) {
+    const auto& inf = t.info[b];
+    bool abutted = false;
+    for (size_t k = 0; k < inf.polygon.size(); ++k) {
+      const int u = inf.polygon[k], v = inf.polygon[(k + 1) % inf.polygon.size()];
+      abutted = abutted || (t.point_supported[size_t(u)] && t.point_supported[size_t(v)] && edge_count[{std::min(u, v), std::max(u, v)}] == 1);
+    }
+    if (inf.supported && !abutted) {
+      a.supports.push_back(t.solids[b]);
+      ++g.fixed_springers;
+      continue;
+    }
+    a.blocks.push_back(t.solids[b]);
+    a.block_pieces.push_back(b < t.pieces.size() ? t.pieces[b] : std::vector<gen::Block>{});
+    g.compound_blocks += a.block_pieces.back().size() > 1;
+    g.collision_pieces += std::max<int>(1, static_cast<int>(a.block_pieces.back().size()));
+    g.tessellation_block.push_back(static_cast<int>(b));
+    a.formwork.push_back(formwork_slab(t.solids[b], static_cast<int>(inf.polygon.size()), depth));
+    a.formwork_directions.emplace_back(0.0, 0.0, -1.0);
+    g.max_concavity = std::max(g.max_concavity, inf.concavity);
+  }
+  if (a.supports.empty()) throw std::invalid_argument("no block is supported: nothing can stand");
+  if (a.blocks.empty()) throw std::invalid_argument("every block rests on a support: nothing to simulate");
+  const Eigen::Vector2d lo = t.points.leftCols<2>().colwise().minCoeff(), hi = t.points.leftCols<2>().colwise().maxCoeff();
+  a.span_m = (hi - lo).maxCoeff();
+  a.characteristic_length_m = 0.5 * a.span_m;
+  double best = -1;
+  for (size_t b = 0; b < a.blocks.size(); ++b) {
+    const Eigen::Vector2d c = t.info[size_t(g.tessellation_block[b])].mass.centroid.head<2>();
+    double dmin = INFINITY;
+    for (Eigen::Index p = 0; p < t.points.rows(); ++p)
+      if (t.point_supported[size_t(p)]) dmin = std::min(dmin, (t.points.row(p).head<2>().transpose() - c).norm());
+    if (dmin > best) best = dmin, a.load_block = static_cast<int>(b);
+  }
+  return g;
+}
+
+}  // namespace masonry::sim
