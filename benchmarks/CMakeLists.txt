@@ -18,3 +18,7 @@ masonry_set_warnings(bench_form)
 add_executable(bench_blocks bench_blocks.cpp)
 target_link_libraries(bench_blocks PRIVATE masonry::generator nlohmann_json::nlohmann_json)
 masonry_set_warnings(bench_blocks)
+
+add_executable(bench_table1 bench_table1.cpp)
+target_link_libraries(bench_table1 PRIVATE nlohmann_json::nlohmann_json)
+masonry_set_warnings(bench_table1)

@@ -16,3 +16,5 @@ cmake --build build -j 2 --target bench_form
 ./build/benchmarks/bench_form "benchmarks/results/$machine" scenes ${FORM_QUICK:+--quick}
 cmake --build build -j 2 --target bench_blocks
 ./build/benchmarks/bench_blocks "benchmarks/results/$machine" scenes ${FORM_QUICK:+--quick}
+cmake --build build -j 2 --target bench_table1 masonry
+./build/benchmarks/bench_table1 "$PWD/build/masonry" scenes benchmarks/results

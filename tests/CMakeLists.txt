@@ -11,7 +11,8 @@ add_executable(generator_tests
   generator/best_fit_test.cpp
   generator/form_generate_test.cpp
   generator/tessellation_test.cpp
-  generator/export_test.cpp)
+  generator/export_test.cpp
+  generator/hard_cases_test.cpp)
 target_include_directories(generator_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(generator_tests PRIVATE ${MASONRY_TEST_DEFS})
 target_link_libraries(generator_tests PRIVATE masonry::generator nlohmann_json::nlohmann_json assimp::assimp TinyGLTF::TinyGLTF GTest::gtest_main)

@@ -129,14 +129,45 @@ LoadedMesh load_mesh(const std::string& path, const std::string& where) {
                      base + static_cast<int>(face.mIndices[2]));
     }
   }
-  // Weld vertices that coincide (duplicated vertices across meshes or seams).
-  std::map<std::array<double, 3>, int> weld;
+  // Weld vertices closer than 1e-7 of the bounding-box diagonal (duplicated vertices across
+  // meshes or seams, triangle soups, jittered exports): grid hash with that cell size.
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(INFINITY), hi = -lo;
+  for (const auto& x : v)
+    if (x.allFinite()) lo = lo.cwiseMin(x), hi = hi.cwiseMax(x);
+  const double tol = v.empty() || !(hi - lo).allFinite() ? 0.0 : 1e-7 * (hi - lo).norm();
+  std::map<std::array<long long, 3>, std::vector<int>> grid;
   std::vector<int> remap(v.size());
   std::vector<Eigen::Vector3d> uv;
+  auto cell = [&](const Eigen::Vector3d& x) {
+    std::array<long long, 3> c{};
+    for (int k = 0; k < 3; ++k) c[size_t(k)] = tol > 0 ? static_cast<long long>(std::floor((x[k] - lo[k]) / tol)) : 0;
+    return c;
+  };
   for (size_t i = 0; i < v.size(); ++i) {
-    auto [it, fresh] = weld.emplace(std::array<double, 3>{v[i].x(), v[i].y(), v[i].z()}, static_cast<int>(uv.size()));
-    if (fresh) uv.push_back(v[i]);
-    remap[i] = it->second;
+    if (!v[i].allFinite()) {  // kept as is: make_mesh_field rejects it with its own message
+      remap[i] = static_cast<int>(uv.size());
+      uv.push_back(v[i]);
+      continue;
+    }
+    const auto c = cell(v[i]);
+    int found = -1;
+    for (int dx = -1; dx <= 1 && found < 0; ++dx)
+      for (int dy = -1; dy <= 1 && found < 0; ++dy)
+        for (int dz = -1; dz <= 1 && found < 0; ++dz) {
+          const auto it = grid.find({c[0] + dx, c[1] + dy, c[2] + dz});
+          if (it == grid.end()) continue;
+          for (int u : it->second)
+            if ((uv[size_t(u)] - v[i]).norm() <= tol) {
+              found = u;
+              break;
+            }
+        }
+    if (found < 0) {
+      found = static_cast<int>(uv.size());
+      uv.push_back(v[i]);
+      grid[c].push_back(found);
+    }
+    remap[i] = found;
   }
   m.V.resize(static_cast<Eigen::Index>(uv.size()), 3);
   for (size_t i = 0; i < uv.size(); ++i) m.V.row(static_cast<Eigen::Index>(i)) = uv[i].transpose();

@@ -31,7 +31,7 @@ std::shared_ptr<HeightField> make_expression_field(const std::string& expression
 std::shared_ptr<HeightField> make_mesh_field(const Eigen::MatrixX3d& V, const Eigen::MatrixX3i& F);
 
 /// A triangle mesh read with assimp (any format it reads), polygons triangulated, coincident
-/// vertices welded, degenerate triangles dropped. \throws IoError (missing file), InvalidInput
+/// vertices welded (closer than 1e-7 of the bounding-box diagonal), degenerate triangles dropped. \throws IoError (missing file), InvalidInput
 /// (unreadable) naming `where`.
 struct LoadedMesh {
   Eigen::MatrixX3d V;
