@@ -55,6 +55,9 @@ int run_target(const RunArgs& a) {
   std::vector<std::string> sim_warnings;
   sim::SimulationSpec spec = sim::parse_simulation(gen::apply_overrides(read_text(a.scene), a.sets, a.scene), a.scene, &sim_warnings);
   for (const auto& w : sim_warnings) std::cerr << a.scene << ": warning: " << w << "\n";
+  // Generated shells have hundreds of joints: their settlement under the gravity ramp is
+  // reported, the verdict is on motion after it (unless the scene says otherwise).
+  if (!spec.verdict_after_ramp_set) spec.settings.verdict_after_ramp = true;
   FitStage fit = fit_stage(a.scene, a.sets, a.quiet, 8, "run");
   const gen::Scene& sc = fit.scene;
   if (!fit.net.z.allFinite()) throw SolverError(a.scene + ": the best fit produced non-finite heights (status " + fit.net.status + ")");
@@ -126,6 +129,8 @@ int run_target(const RunArgs& a) {
                      {"characteristic_length_m", ga.assembly.characteristic_length_m},
                      {"span_m", ga.assembly.span_m},
                      {"total_weight_N", lr.release.total_weight_N},
+                     {"verdict_after_ramp", spec.settings.verdict_after_ramp},
+                     {"ramp_settlement", lr.release.ramp_settlement},
                      {"release_max_rotation_deg", lr.release.max_rotation_deg},
                      {"release_blocks_fallen", lr.release.blocks_fallen},
                      {"release_time_to_failure_s", lr.release.time_to_failure_s},

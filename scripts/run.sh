@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
-# Sets up, builds (Release) and runs the main job on a scene (default: the bundled default
-# scene) into out/<scene name>/. Extra arguments go to `masonry fit`.
+# Sets up, builds (Release) and runs the main job on a scene (default: the Teaser, paper Fig. 1)
+# into out/<scene name>/: form diagram -> fit -> blocks -> Bullet. Extra arguments go to `masonry run`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-scene="${1:-scenes/default.json}"
+scene="${1:-scenes/teaser.json}"
 shift || true
 bash scripts/setup.sh
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release > /dev/null
 cmake --build build -j 2 --target masonry
 name="$(basename "$scene" .json)"
-./build/masonry fit "$scene" --out "out/$name" "$@"
-echo "results: out/$name/report.json, thrust.obj, diagrams.json, form.svg, force.svg"
+rm -rf "out/$name"
+./build/masonry run "$scene" --out "out/$name" "$@"
+echo "results: out/$name/report.json (Table 1 keys + simulation verdict), form.svg, force.svg, pattern.svg, render.png, blocks.glb, blocks.obj, parts.json, collapse.glb, frame_*.png"

@@ -173,8 +173,13 @@ StabilityReport release(Scene& sc, const SimSettings& s, Recording* rec) {
                      [] { return false; });
   sc.world.set_gravity(g);
   sc.world.set_damping(0.0, 0.0);
-  // 2. strike the formwork
   bool failed = false;
+  r.ramp_settlement = sc.max_disp() / sc.span;
+  if (s.verdict_after_ramp) {
+    if (sc.max_disp() > s.max_ramp_settlement * sc.L) failed = true, r.time_to_failure_s = 0.0;
+    for (size_t b = 0; b < sc.blocks.size(); ++b) sc.x0[b] = sc.world.state(sc.blocks[b]).position;
+  }
+  // 2. strike the formwork
   double t_release = t;
   auto collapsed = [&] {
     if (!failed && sc.max_disp() > threshold) {

@@ -6,6 +6,9 @@
 #include <Eigen/Eigenvalues>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <map>
 #include <set>
 
@@ -283,4 +286,21 @@ TEST(FormGenerate, EveryBundledTargetSceneGetsAValidPlanarGraph) {
     std::printf("%-22s %d V, %.1f%% quads, %zu cones, %zu unsupported edges\n", name, m.vertices, 100 * m.quad_fraction,
                 pf.generated->field.singularities.size(), pf.topo.edges.size());
   }
+}
+
+// Every bundled target scene (the paper's models included) parses without warnings.
+TEST(Scenes, EveryBundledTargetSceneParsesCleanly) {
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator(MASONRY_SCENES_DIR)) {
+    if (e.path().extension() != ".json") continue;
+    std::ifstream in(e.path());
+    std::stringstream ss;
+    ss << in.rdbuf();
+    if (ss.str().find("\"assembly\"") != std::string::npos) continue;
+    const Scene sc = load_scene(e.path().string());
+    EXPECT_TRUE(sc.warnings.empty()) << e.path() << ": " << (sc.warnings.empty() ? "" : sc.warnings[0]);
+    EXPECT_TRUE(sc.target != nullptr) << e.path();
+    ++n;
+  }
+  EXPECT_GE(n, 14);
 }

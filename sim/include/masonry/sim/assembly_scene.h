@@ -25,6 +25,7 @@ struct SimulationSpec {
   double friction = 0.8;              // Coulomb μ between any two bodies
   std::string protocol = "formwork";
   int load_block = -1;                // -1: the assembly's own choice
+  bool verdict_after_ramp_set = false; // the scene chose simulation.verdict_after_ramp
 };
 /// \throws masonry::InvalidInput naming `path` and the JSON path.
 SimulationSpec parse_simulation(const std::string& json_text, const std::string& path,

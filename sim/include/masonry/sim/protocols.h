@@ -26,6 +26,12 @@ struct SimSettings {
                                            // the formwork wedges, which are then struck (a dynamic
                                            // release: +6 ... +10 % on the arch's critical thickness)
   double collapse_displacement = 0.01;     // a block moving more than this x L = collapse
+  bool verdict_after_ramp = false;         // true: displacements of the verdict measured from the
+                                           // loaded state (end of the gravity ramp), so the
+                                           // settlement of a many-joint shell under its weight is
+                                           // reported (ramp_settlement) but not taken for motion;
+                                           // a settlement above max_ramp_settlement x L is a collapse
+  double max_ramp_settlement = 0.05;
   double load_rate = 0.05;                 // point load: fraction of the weight per second
   double max_load_factor = 3.0;
   double tilt_rate = 0.02;                 // tilt: λ = a/g per second
@@ -63,6 +69,7 @@ struct Recording {
 struct StabilityReport {
   bool stable = false;
   double max_displacement = 0.0;     // max centroid displacement over the span
+  double ramp_settlement = 0.0;      // max displacement during the gravity ramp, over the span
   double mean_displacement = 0.0;    // mean over blocks, over the span
   double max_rotation_deg = 0.0;
   double residual_kinetic_energy_J = 0.0;
