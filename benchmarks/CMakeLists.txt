@@ -22,3 +22,7 @@ masonry_set_warnings(bench_blocks)
 add_executable(bench_table1 bench_table1.cpp)
 target_link_libraries(bench_table1 PRIVATE nlohmann_json::nlohmann_json)
 masonry_set_warnings(bench_table1)
+
+add_executable(bench_speed_error bench_speed_error.cpp)
+target_link_libraries(bench_speed_error PRIVATE masonry::generator masonry::sim masonry::verify nlohmann_json::nlohmann_json)
+masonry_set_warnings(bench_speed_error)

@@ -43,6 +43,7 @@ int run_blocks(const BlocksArgs& a) {
   double spacing = 0;
   if (a.fit_from.empty()) {
     fit.emplace(fit_stage(a.scene, a.sets, a.quiet, 8, "blocks"));
+    if (fit_failed(*fit)) return stop_after_failed_fit(*fit, a.out, "blocks");
     S = fitted_surface(*fit);
     spacing = form_spacing(*fit);
   } else {

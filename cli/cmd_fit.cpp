@@ -122,7 +122,9 @@ FitStage fit_stage(const std::string& scene_path, const std::vector<std::string>
                            {"iterations", net.final_reciprocal.iterations},
                            {"max_angle_deg_before_projection", net.final_reciprocal.max_angle_deg},
                            {"projection_max_correction", net.exact.max_correction},
-                           {"horizontal_residual", net.exact.horizontal_residual}};
+                           {"horizontal_residual", net.exact.horizontal_residual},
+                           {"horizontal_residual_polished", net.exact.horizontal_residual_polished},
+                           {"polish_move", net.exact.polish_move}};
   r["stable"] = nullptr;
   r["max_displacement"] = nullptr;
   r["collapse_load_factor"] = nullptr;

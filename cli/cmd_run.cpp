@@ -60,13 +60,14 @@ int run_target(const RunArgs& a) {
   if (!spec.verdict_after_ramp_set) spec.settings.verdict_after_ramp = true;
   FitStage fit = fit_stage(a.scene, a.sets, a.quiet, 8, "run");
   const gen::Scene& sc = fit.scene;
-  if (!fit.net.z.allFinite()) throw SolverError(a.scene + ": the best fit produced non-finite heights (status " + fit.net.status + ")");
+  if (fit_failed(fit)) return stop_after_failed_fit(fit, a.out, "run");
   gen::TessellationOptions to = sc.blocks;
   to.form_spacing = form_spacing(fit);
   const BlocksStage b = blocks_stage(sc, *fitted_surface(fit), to, sc.print_scale, a.quiet, "run");
   sim::GeneratedAssemblyOptions go;
   go.density_kg_m3 = sc.material.density_kg_m3;
   go.friction = spec.friction;
+  go.fix_supported = spec.supported_blocks == "fixed";
   sim::GeneratedAssembly ga;
   try {
     ga = sim::assembly_from_tessellation(b.t, go);
@@ -101,6 +102,8 @@ int run_target(const RunArgs& a) {
       (lr.release.stable ? ", point load on block " + std::to_string(load_id) + ": collapse at " + fmt(lr.collapse_load_factor) + " x weight" +
                                (lr.collapsed ? "" : " (cap reached, no collapse)")
                          : ""));
+  double dynamic_volume = 0;
+  for (int tb : ga.tessellation_block) dynamic_volume += b.t.info[size_t(tb)].mass.volume;
   nlohmann::ordered_json r = fit.report;
   r["command"] = "run";
   r["blocks"] = b.t.metrics.blocks;
@@ -120,7 +123,9 @@ int run_target(const RunArgs& a) {
                      {"friction", spec.friction},
                      {"time_step_s", spec.settings.world.time_step_s},
                      {"solver_iterations", spec.settings.world.solver_iterations},
+                     {"supported_blocks", spec.supported_blocks},
                      {"dynamic_blocks", ga.assembly.blocks.size()},
+                     {"dynamic_volume_m3", dynamic_volume},
                      {"abutments", ga.abutments},
                      {"fixed_springers", ga.fixed_springers},
                      {"max_concavity", ga.max_concavity},

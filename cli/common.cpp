@@ -113,6 +113,27 @@ std::set<std::string> parse_formats(const std::string& list) {
   return formats;
 }
 
+bool fit_failed(const FitStage& fit) {
+  const std::string& st = fit.net.status;
+  return st == "diverged" || st == "tension_required" || st == "not_reachable_in_compression" || !fit.net.self_supporting;
+}
+
+int stop_after_failed_fit(const FitStage& fit, const std::string& out_dir, const std::string& command) {
+  nlohmann::ordered_json r = fit.report;
+  r["command"] = command;
+  r["blocks"] = nullptr;
+  r["stopped_after"] = "fit";
+  gen::AtomicOutputDir out(out_dir);
+  if (fit.net.z.allFinite()) out.write("thrust.obj", gen::thrust_obj(fit.final_form, fit.net));
+  out.write("form.svg", gen::form_svg(fit.final_form, fit.pf.topo, fit.net));
+  out.write("force.svg", gen::force_svg(fit.final_form, fit.pf.topo, fit.net));
+  out.write("report.json", r.dump(2) + "\n");
+  out.commit();
+  std::cerr << "[masonry " << command << "] stopped after the fit: status " << fit.net.status
+            << (fit.net.self_supporting ? "" : ", not self-supporting") << " (figures in " << out_dir << "/report.json); no blocks\n";
+  return kExitStrict;
+}
+
 std::shared_ptr<gen::HeightField> fitted_surface(const FitStage& fit) {
   try {
     return gen::thrust_surface_field(fit.final_form, fit.net.form, fit.net.z);

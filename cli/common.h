@@ -35,6 +35,13 @@ struct FitStage {
 FitStage fit_stage(const std::string& scene_path, const std::vector<std::string>& sets, bool quiet, int hausdorff_refine,
                    const std::string& tag);
 
+/// True when a fit gives no surface to build blocks on (diverged, tension required, not
+/// reachable in compression, or not self-supporting).
+bool fit_failed(const FitStage& fit);
+/// For `blocks` and `run` after such a fit: writes the fit's files and report.json (with
+/// "stopped_after": "fit") into `out`, says why on stderr, returns kExitStrict (6).
+int stop_after_failed_fit(const FitStage& fit, const std::string& out, const std::string& command);
+
 /// The blocks stage of `blocks` and `run`: S (a height field) → tessellation, checked (any
 /// invalid solid → InvalidInput naming /blocks/thickness); `report` is the report.json
 /// "tessellation" object.

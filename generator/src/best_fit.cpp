@@ -1,4 +1,5 @@
 #include "masonry/generator/best_fit.h"
+#include "masonry/generator/metrics.h"
 
 #include <chrono>
 #include <cmath>
@@ -86,7 +87,9 @@ ThrustNetwork fit_thrust_network(const FormDiagram& form, const TnaTopology& top
 
   // §5.1: least-squares diagrams from the rotated barycentric dual.
   auto t0 = Clock::now();
-  net.initial_reciprocal = least_squares_diagrams(form, topo, initial_dual(form, topo), o.reciprocal);
+  ReciprocalOptions initial = o.reciprocal;
+  if (initial.direct_chunk == 0) initial.direct_chunk = 100;  // the start only needs to be close
+  net.initial_reciprocal = least_squares_diagrams(form, topo, initial_dual(form, topo), initial);
   report("reciprocal", net.initial_reciprocal.iterations, net.initial_reciprocal.max_angle_deg);
   cur.vertices = net.initial_reciprocal.form;
   Eigen::MatrixX2d U = net.initial_reciprocal.dual;
@@ -260,6 +263,31 @@ ThrustNetwork fit_thrust_network(const FormDiagram& form, const TnaTopology& top
     net.time_finish_s = seconds_since(t0);
     return net;
   }
+  {
+    // Horizontal equilibrium to round-off: the projection leaves A_h w at ~1e-11 of the forces
+    // along near-mechanism directions; instead of forcing w there, the unsupported vertices of
+    // Γ are re-solved from Σ_j w_ij (x_j − x_i) = 0 (supports fixed, the same SPD Laplacian as
+    // the vertical problem), a move of ~1e-10 of the span. Kept only when the move is tiny.
+    VerticalSolver hs(topo);
+    if (hs.factorize(w)) {
+      const Eigen::VectorXd zero = Eigen::VectorXd::Zero(topo.num_vertices);
+      Eigen::MatrixX2d Vn = final_form.vertices;
+      for (int c = 0; c < 2; ++c) Vn.col(c) = hs.solve(zero, final_form.vertices.col(c));
+      const Eigen::VectorXd lo = Vn.colwise().minCoeff(), hi = Vn.colwise().maxCoeff();
+      const double move = (Vn - final_form.vertices).rowwise().norm().maxCoeff();
+      double fmax = 1e-300;
+      for (size_t e = 0; e < topo.edges.size(); ++e)
+        fmax = std::max(fmax, std::abs(w[Eigen::Index(e)]) * (Vn.row(topo.edges[e][1]) - Vn.row(topo.edges[e][0])).norm());
+      const double polished = Vn.allFinite() ? (horizontal_equilibrium_matrix(Vn, topo) * w).cwiseAbs().maxCoeff() / fmax : INFINITY;
+      if (move <= 1e-6 * (hi - lo).norm() && polished < net.exact.horizontal_residual) {  // only when it helps
+        final_form.vertices = Vn;
+        net.form = Vn;
+        s = target.heights(net.form);
+        net.exact.horizontal_residual_polished = polished;
+        net.exact.polish_move = move;
+      }
+    }
+  }
   p = vertex_loads(final_form, z, o.loads, rho);
   if (!solver.factorize(w)) throw SolverError("vertical equilibrium matrix not SPD");
   sc = optimal_scale(solver, topo, p, z_fixed, s);
@@ -286,6 +314,13 @@ ThrustNetwork fit_thrust_network(const FormDiagram& form, const TnaTopology& top
     double worst = 0.0;
     for (int v : topo.unsupported) worst = std::max(worst, std::abs(z[v] - s[v]));
     if (!(worst <= plan_diag)) net.status = "diverged";
+    // Nor is one whose equilibrium does not hold (e.g. the scale collapsed to ~0 and the
+    // projection flipped edges): Err above 1e-6 is never reported as converged.
+    const double err = max_relative_residual(net.form, net.z, net.w, net.loads, topo);
+    if (!(err <= 1e-6)) {
+      net.status = "diverged";
+      net.self_supporting = false;
+    }
   }
   net.time_finish_s = seconds_since(t0);
   return net;

@@ -1,4 +1,5 @@
 // The only CGAL translation unit of the fit stage (compiles slowly; keep it small).
+#include <limits>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/distance.h>
 #include <CGAL/Surface_mesh.h>
@@ -27,6 +28,10 @@ HausdorffResult hausdorff_to_target(const Eigen::MatrixX2d& V, const Eigen::Vect
                                     const HeightField& target, int refine, double rel_error) {
   HausdorffResult r;
   if (T.rows() == 0) return r;
+  if (!V.allFinite() || !z.allFinite()) {  // a diverged fit: no distance (CGAL's AABB tree would trap on NaN)
+    r.distance = r.s_to_h = r.h_to_s = std::numeric_limits<double>::infinity();
+    return r;
+  }
   std::vector<K::Point_3> sp;
   for (Eigen::Index i = 0; i < V.rows(); ++i) sp.emplace_back(V(i, 0), V(i, 1), z[i]);
   std::vector<std::array<int, 3>> st;

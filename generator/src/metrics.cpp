@@ -35,28 +35,32 @@ Eigen::MatrixX3i triangulate_faces(const FormDiagram& form, const Eigen::MatrixX
   for (size_t f = 0; f < form.faces.size(); ++f) {
     if (!form.face_loaded[f]) continue;
     std::vector<int> poly = form.faces[f];
-    // ear clipping (faces are counter-clockwise simple polygons)
+    // ear clipping (faces are counter-clockwise simple polygons), best-shaped ear first, so
+    // that collinear vertices (pinned straight supports) never become the tip of a sliver
     int guard = 0;
     while (poly.size() > 3 && guard++ < 10000) {
       const size_t k = poly.size();
-      bool clipped = false;
-      for (size_t i = 0; i < k && !clipped; ++i) {
+      double best_q = 0.0;
+      size_t best = k;
+      for (size_t i = 0; i < k; ++i) {
         const int a = poly[(i + k - 1) % k], b = poly[i], c = poly[(i + 1) % k];
-        if (cross(a, b, c) <= 0) continue;
+        const double area2 = cross(a, b, c);
+        const double l2 = (V.row(b) - V.row(a)).squaredNorm() + (V.row(c) - V.row(b)).squaredNorm() + (V.row(a) - V.row(c)).squaredNorm();
+        const double q = l2 > 0 ? area2 / l2 : 0.0;
+        if (!(q > 1e-9) || q <= best_q) continue;
         bool empty = true;
-        for (int q : poly) {
-          if (q == a || q == b || q == c) continue;
-          if (cross(a, b, q) >= 0 && cross(b, c, q) >= 0 && cross(c, a, q) >= 0) {
+        for (int p : poly) {
+          if (p == a || p == b || p == c) continue;
+          if (cross(a, b, p) >= 0 && cross(b, c, p) >= 0 && cross(c, a, p) >= 0) {
             empty = false;
             break;
           }
         }
-        if (!empty) continue;
-        tris.emplace_back(a, b, c);
-        poly.erase(poly.begin() + static_cast<long>(i));
-        clipped = true;
+        if (empty) best_q = q, best = i;
       }
-      if (!clipped) break;  // numerically degenerate: fan the rest
+      if (best == k) break;  // numerically degenerate: fan the rest
+      tris.emplace_back(poly[(best + k - 1) % k], poly[best], poly[(best + 1) % k]);
+      poly.erase(poly.begin() + static_cast<long>(best));
     }
     for (size_t i = 1; i + 1 < poly.size(); ++i) tris.emplace_back(poly[0], poly[i], poly[i + 1]);
   }

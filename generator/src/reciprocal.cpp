@@ -310,11 +310,28 @@ ReciprocalResult least_squares_diagrams(const FormDiagram& form, const TnaTopolo
   };
   guarded_direct(3);
   if (edge_angles_deg(r.form, r.dual, topo).maxCoeff() > o.max_angle_deg) {
+    // Γ alone has no reciprocal: paper steps move the form, in chunks; after each chunk the
+    // direct solve on the moved form usually closes the last angles at once (the paper
+    // iteration alone stalls near the tolerance: 20,000 iterations on the Teaser's Γ+).
     ReciprocalOptions po = o;
     po.anderson_depth = o.anderson_depth > 0 ? o.anderson_depth : 5;
     r.method = "direct+paper";
-    run_paper(r, topo, form, po, o.max_iterations);
-    guarded_direct(3);
+    const int chunk = o.direct_chunk > 0 ? o.direct_chunk : o.max_iterations;
+    for (int done = 0; done < o.max_iterations; done += chunk) {
+      run_paper(r, topo, form, po, std::min(chunk, o.max_iterations - done));
+      // try the direct solve on the moved form; keep it only when it closes the angles in
+      // compression, else continue the paper iteration from where it was
+      const Eigen::MatrixX2d dual_before = r.dual;
+      const int it_before = r.iterations;
+      guarded_direct(3);
+      const Eigen::VectorXd wd = force_densities(r.form, r.dual, topo);
+      if (edge_angles_deg(r.form, r.dual, topo).maxCoeff() <= o.max_angle_deg &&
+          wd.minCoeff() >= -1e-9 * std::max(wd.cwiseAbs().maxCoeff(), 1e-300))
+        break;
+      r.dual = dual_before;
+      r.iterations = it_before;
+      if (edge_angles_deg(r.form, r.dual, topo).maxCoeff() <= o.max_angle_deg) break;
+    }
   }
   if (force_densities(r.form, r.dual, topo).minCoeff() < 0) {
     // the parallel solve produced tension (e.g. straight open edges need zero-force edges):

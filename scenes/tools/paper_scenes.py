@@ -7,7 +7,7 @@ environment for experiments (e.g. `D=0.3 python3 paper_scenes.py teaser`); witho
 output is byte-identical to the committed files. OUT=DIR writes elsewhere.
 Usage: python3 paper_scenes.py [NAME ...]
 """
-import json, math, os, re, sys
+import json, math, os, sys
 
 OUT = os.environ.get("OUT") or os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
 E = lambda k, d: float(os.environ.get(k, d))
@@ -23,24 +23,22 @@ def superellipse(a, b, n, N, cx=0, cy=0, phase=0.0):
     return P
 def ellipse(cx, cy, a, b, N, phase=0.0):
     return [(cx + a*math.cos(phase + 2*math.pi*k/N), cy + b*math.sin(phase + 2*math.pi*k/N)) for k in range(N)]
+# Bullet settings of `masonry run` shared by all these scenes (the screening preset, a 3 s settle
+# after the gravity ramp, point load ramped at 0.25 weights per second).
+SIMULATION = {"preset": "screening", "friction": 0.8, "settle": 3.0, "load_rate": 0.25}
+
+
 def dump(path, scene):
-    # compact point lists, readable structure
-    s = json.dumps(scene, indent=2)
-    # collapse [ x, y ] pairs
-    s = re.sub(r'\[\s*(-?[\d.e+-]+),\s*(-?[\d.e+-]+)\s*\]', r'[\1, \2]', s)
-    # collapse lists of pairs onto lines of several pairs
-    def collapse(m):
-        inner = re.findall(r'\[-?[\d.e+-]+, -?[\d.e+-]+\]', m.group(0))
-        return '[' + ', '.join(inner) + ']'
-    s = re.sub(r'\[\s*(\[-?[\d.e+-]+, -?[\d.e+-]+\],?\s*)+\]', collapse, s)
-    open(path, 'w').write(s + '\n')
+    scene = dict(scene, simulation=SIMULATION)
+    with open(path, "w") as f:
+        f.write(json.dumps(scene, indent=2, ensure_ascii=False) + "\n")
 
 
 def teaser():
-    n = E("N", 2.6); D = E("D", 0.2); R = E("R", 1.5); Y0 = E("Y0", 0.85); CL = E("CL", 0.12)
+    n = E("N", 2.6); D = E("D", 0.2); R = E("R", 1.5); Y0 = E("Y0", 0.85); CL = E("CL", 0.15)
     HA = E("HA", 0.6); HB = E("HB", 0.75); HX = E("HX", 1.55); T = E("T", 0.12); H0 = E("H0", 1.0)
-    V = 860
-    SG = E("SG", 0.0)   # sagitta of the interior support (0: straight)
+    V = 840
+    SG = E("SG", 0.05)   # sagitta of the interior supports (0: straight)
     def colpoly(y0):
         if SG == 0: return [(-CL, y0), (CL, y0)]
         M = 8; sgn = 1 if y0 > 0 else -1
@@ -51,7 +49,7 @@ def teaser():
     f = f"{H0:g}*(1 - abs(x/2.75)^{n:g} - abs(y/2)^{n:g}) - {col(Y0)} - {col(-Y0)}"
     scene = {
      "name": "teaser",
-     "description": "Paper Fig. 1 (Teaser, Table 1 row 1): a freeform vault over a 5.5 m x 4 m superelliptic plan, 1 m high with nearly horizontal parts, supported on the whole outer boundary and on two short (0.24 m) interior support edges (the paper's plexiglas columns) where the shell dips down to 0.69 m; two wide elliptical holes are unsupported (open edges). Paper: |E_U| 1436, 248 blocks, d_H 0.01.",
+     "description": "Paper Fig. 1 (Teaser, Table 1 row 1): a freeform vault over a 5.5 m x 4 m superelliptic plan, 1 m high with nearly horizontal parts, supported on the whole outer boundary and on two short (0.3 m, slightly curved) interior support edges (the paper's plexiglas columns) where the shell dips down to about 0.7 m; two wide elliptical holes are unsupported (open edges). Paper: |E_U| 1436, 248 blocks, d_H 0.01.",
      "target": {"function": f},
      "domain": {"outer": pts(outer), "holes": [pts(h) for h in holes]},
      "supports": [{"boundary": "outer"}] + [{"polyline": pts(colpoly(sg*Y0))} for sg in (1, -1)],
@@ -82,8 +80,8 @@ def stairs(which):
         desc = ("Paper Fig. 12 top (Stairs (t), Table 1 row 2): a Guastavino-style quarter-turn stair vault in a 3 m x 3 m stairwell, "
                 "rising 1.8 m: two straight flights (slightly arched along their length) joined by winders fanning from the re-entrant corner; across the flight the vault rises linearly "
                 "from the wall to the free edge. Supported on the two walls and the bottom and top end lines; the straight inner edges are open. "
-                "The design has sharp creases (flight/winder junctions, winder diagonal). fit.move_form is off: with it the final form pulls the open edges up to 0.6 m into the plan and the blocks, cut from the scene domain, are invalid. Paper: |E_U| 518, 131 blocks, d_H 0.05.")
-        Vd = 320; cnt = 110
+                "The design has sharp creases (flight/winder junctions, winder diagonal). fit.move_form is off: it fits closer (d_H 0.058 against 0.073 with it on) and keeps the open edges in place (with it, earlier builds pulled them up to 0.6 m into the plan and the blocks, cut from the scene domain, were invalid). Paper: |E_U| 518, 131 blocks, d_H 0.05.")
+        Vd = 305; cnt = 106
     else:
         p = E("P", 4); Ri = 1.8
         arc = [(Ri*math.cos(math.pi/2 - k*(math.pi/2)/48), 3 - Ri*math.sin(math.pi/2 - k*(math.pi/2)/48)) for k in range(49)]
@@ -118,7 +116,7 @@ def stairs(which):
 
 
 def bumps(which):
-    V = 270
+    V = 260
     A = E("A", 0.3); S = E("S", 0.5); B = E("B", 1.0); H0 = E("H0", 1.0); T = E("T", 0.1)
     bump = lambda cx, cy: f"exp(-((x-({cx:g}))^2 + (y-({cy:g}))^2)/{S*S:g})"
     SHAPE = os.environ.get("SHAPE", "square")
@@ -142,7 +140,7 @@ def bumps(which):
     else:
         n = int(E("NG", 15))
         scene["description"] = ("Paper Fig. 4: the bumps target of bumps.json fitted with a non-optimised form diagram, a regular %d x %d grid; the grid cannot describe the equilibrium of the bumps "
-            "and the paper's least-squares fit removes most of them (paper: d_H 0.042). Same target, supports, thickness and block count (50) as bumps.json." % (n, n))
+            "and the paper's least-squares fit removes most of them (paper: d_H 0.042). Same target, supports and thickness as bumps.json, about the same number of blocks (50)." % (n, n))
         scene["form_diagram"] = {"grid": {"nx": n, "ny": n}}
     dump(OUT + '/bumps.json' if which == "gen" else OUT + '/fig4_bumps_grid.json', scene)
 
@@ -187,7 +185,7 @@ def tristar():
      "loads": "surface",
      "form_diagram": {"generate": {"vertices": V}},
      "fit": {"max_angle_deg": E("MA", 1e-8), "beta": 0.01, "max_iterations": 3000, "min_force_density_rel": E("MF", 1e-6)},
-     "blocks": {"count": int(E("CNT", 335)), "thickness": T}
+     "blocks": {"count": int(E("CNT", 350)), "thickness": T}
     }
     dump(OUT + '/tristar.json', scene)
 
@@ -217,7 +215,7 @@ def double_torus():
      "loads": "surface",
      "form_diagram": {"generate": {"vertices": V}},
      "fit": {"max_angle_deg": E("MA", 1e-8), "beta": 0.01, "max_iterations": 3000, "min_force_density_rel": E("MF", 1e-6)},
-     "blocks": {"count": int(E("CNT", 292)), "thickness": T}
+     "blocks": {"count": int(E("CNT", 305)), "thickness": T}
     }
     dump(OUT + '/double_torus.json', scene)
 

@@ -57,7 +57,7 @@ SimulationSpec read_simulation(const Json& j, const Reader& r) {
   r.known(sim, "/simulation",
           {"preset", "friction", "time_step", "iterations", "gravity_ramp", "ramp_damping", "settle", "formwork_lower",
            "formwork_strike", "collapse_displacement", "load_rate", "max_load_factor", "tilt_rate", "max_tilt",
-           "sleeping", "margin", "friction_anchors", "protocol", "load_block", "sample_rate", "quasi_static_release", "convex_tolerance", "verdict_after_ramp", "max_ramp_settlement"});
+           "sleeping", "margin", "friction_anchors", "protocol", "load_block", "sample_rate", "quasi_static_release", "convex_tolerance", "verdict_after_ramp", "max_ramp_settlement", "supported_blocks"});
   try {
     spec.settings = preset(r.str(sim, "preset", "/simulation", "screening"));
   } catch (const std::invalid_argument& e) {
@@ -85,6 +85,9 @@ SimulationSpec read_simulation(const Json& j, const Reader& r) {
   s.quasi_static_release = r.boolean(sim, "quasi_static_release", P, s.quasi_static_release);
   s.convex_tolerance = r.num(sim, "convex_tolerance", P, s.convex_tolerance, 0.0, 0.5);
   spec.verdict_after_ramp_set = sim.contains("verdict_after_ramp");
+  spec.supported_blocks = r.str(sim, "supported_blocks", P, spec.supported_blocks);
+  if (spec.supported_blocks != "fixed" && spec.supported_blocks != "abutments")
+    r.fail("/simulation/supported_blocks", "expected fixed or abutments");
   s.verdict_after_ramp = r.boolean(sim, "verdict_after_ramp", P, s.verdict_after_ramp);
   s.max_ramp_settlement = r.num(sim, "max_ramp_settlement", P, s.max_ramp_settlement, 0.0, 10.0, true);
   spec.protocol = r.str(sim, "protocol", P, spec.protocol);

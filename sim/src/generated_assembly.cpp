@@ -37,8 +37,10 @@ GeneratedAssembly assembly_from_tessellation(const gen::Tessellation& t, const G
   Assembly& a = g.assembly;
   a.density_kg_m3 = o.density_kg_m3;
   a.friction = o.friction;
-  a.supports = t.supports;
-  g.abutments = static_cast<int>(t.supports.size());
+  if (!o.fix_supported) {
+    a.supports = t.supports;
+    g.abutments = static_cast<int>(t.supports.size());
+  }
   // Pattern edges on the boundary (one block) with both ends supported: abutted faces.
   std::map<std::pair<int, int>, int> edge_count;
   for (const auto& inf : t.info)
@@ -60,7 +62,7 @@ GeneratedAssembly assembly_from_tessellation(const gen::Tessellation& t, const G
       const int u = inf.polygon[k], v = inf.polygon[(k + 1) % inf.polygon.size()];
       abutted = abutted || (t.point_supported[size_t(u)] && t.point_supported[size_t(v)] && edge_count[{std::min(u, v), std::max(u, v)}] == 1);
     }
-    if (inf.supported && !abutted) {
+    if (inf.supported && (o.fix_supported || !abutted)) {
       a.supports.push_back(t.solids[b]);
       ++g.fixed_springers;
       continue;

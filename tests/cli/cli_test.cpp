@@ -292,12 +292,14 @@ TEST(Run, TargetSceneGoesFromSurfaceToBulletVerdict) {
   EXPECT_LT(rep["max_displacement"].get<double>(), 0.005);
   EXPECT_GT(rep["collapse_load_factor"].get<double>(), 0.0);
   EXPECT_GT(rep["blocks"].get<int>(), 20);
-  // physical law: the weight Bullet carried is density x g x the blocks' volume (dynamic blocks;
-  // every block of this dome is dynamic: boundary-supported blocks sit on abutments)
-  EXPECT_EQ(rep["simulation"]["fixed_springers"].get<int>(), 0);
-  EXPECT_NEAR(rep["simulation"]["total_weight_N"].get<double>(),
-              2000.0 * 9.81 * rep["tessellation"]["volume_sum_m3"].get<double>(),
-              1e-6 * rep["simulation"]["total_weight_N"].get<double>());
+  // physical law: the weight Bullet carried (its body masses x g) is density x g x the exact
+  // polyhedral volume of the dynamic blocks; the supported ring is fixed (paper: the base holds it)
+  const auto& simr = rep["simulation"];
+  EXPECT_GT(simr["fixed_springers"].get<int>(), 0);
+  EXPECT_EQ(simr["fixed_springers"].get<int>() + simr["dynamic_blocks"].get<int>(), rep["blocks"].get<int>());
+  EXPECT_LT(simr["dynamic_volume_m3"].get<double>(), rep["tessellation"]["volume_sum_m3"].get<double>());
+  EXPECT_NEAR(simr["total_weight_N"].get<double>(), 2000.0 * 9.81 * simr["dynamic_volume_m3"].get<double>(),
+              1e-6 * simr["total_weight_N"].get<double>());
   for (const char* f : {"form.svg", "force.svg", "pattern.svg", "render.png", "blocks.glb", "parts.json", "collapse.glb",
                         "sequence.csv", "frame_00.png", "frame_05.png", "thrust.obj"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
@@ -375,7 +377,7 @@ TEST(Cli, BlocksCommandWritesEveryExport) {
     EXPECT_TRUE(fs::exists(out / f)) << f;
   const auto rep = nlohmann::json::parse(slurp(out / "report.json"));
   const int blocks = rep["blocks"].get<int>();
-  EXPECT_NEAR(blocks, 80, 20);
+  EXPECT_NEAR(blocks, 80, 0.3 * 80);  // one count-correction pass of Q: within ±30 % (notes/blocks.md)
   EXPECT_EQ(rep["tessellation"]["invalid_solids"], 0);
   EXPECT_TRUE(rep["time_tessellation_s"].is_number());
   int stl = 0;

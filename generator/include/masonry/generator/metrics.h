@@ -35,7 +35,8 @@ struct HausdorffResult {
 
 /// Symmetric Hausdorff distance between S (triangles T over (V, z)) and the target H over
 /// the same plan region, sampled on each triangle refined `refine` times (CGAL bounded-error
-/// Hausdorff, relative error bound `rel_error` of the bounding-box diagonal).
+/// Hausdorff, relative error bound `rel_error` of the bounding-box diagonal). Non-finite
+/// heights (a diverged fit) give an infinite distance.
 HausdorffResult hausdorff_to_target(const Eigen::MatrixX2d& V, const Eigen::VectorXd& z,
                                     const Eigen::MatrixX3i& T, const HeightField& target,
                                     int refine = 8, double rel_error = 1e-4);

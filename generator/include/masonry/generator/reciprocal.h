@@ -24,6 +24,8 @@ struct ReciprocalOptions {
   int max_iterations = 20000;      // cap on iterations (Paper) or alternations (Direct)
   int anderson_depth = 0;          // Paper method: 0 = plain fixed point, m > 0 = Anderson(m)
   bool move_form = true;           // Direct: allow form steps when Γ alone has no reciprocal
+  int direct_chunk = 0;            // Direct: > 0 tries the direct solve after every this many
+                                   // paper steps (fast on generated Γ+; 0 = only at the end)
 };
 
 struct ReciprocalResult {
@@ -80,6 +82,9 @@ struct ExactReciprocity {
   double max_correction = 0.0;     // max |w - w0| / max |w0|
   double min_w = 0.0;              // min over edges; < 0 means tension is needed
   double horizontal_residual = 0.0;  // max |A_h w| / max |w e|
+  double horizontal_residual_polished = -1.0;  // the same after the best fit re-solved Γ's free
+                                                // vertices for exact equilibrium (-1: not applied)
+  double polish_move = 0.0;        // max vertex move of that re-solve [m]
   int zero_force_edges = 0;        // w_e <= 1e-9 max w (Eq. 2 allows them)
   int projection_iterations = 0;   // alternating projections used for w >= 0
 };
