@@ -732,8 +732,11 @@ Tessellation tessellate(const Domain& domain, const HeightField& surface, const 
     const int blk = bs[0];
     Block s;
     s.vertices.resize(8, 3);
-    s.vertices.row(0) = corner_bot.at({blk, a}).transpose(), s.vertices.row(1) = corner_bot.at({blk, bq}).transpose();
-    s.vertices.row(2) = corner_top.at({blk, bq}).transpose(), s.vertices.row(3) = corner_top.at({blk, a}).transpose();
+    // 10 % short of each end: at a convex corner of the boundary the abutments of the two
+    // faces would otherwise reach into the neighbouring boundary block (twisted faces)
+    const Eigen::Vector3d ba = corner_bot.at({blk, a}), bb = corner_bot.at({blk, bq}), ta = corner_top.at({blk, a}), tb = corner_top.at({blk, bq});
+    s.vertices.row(0) = (ba + 0.1 * (bb - ba)).transpose(), s.vertices.row(1) = (bb + 0.1 * (ba - bb)).transpose();
+    s.vertices.row(2) = (tb + 0.1 * (ta - tb)).transpose(), s.vertices.row(3) = (ta + 0.1 * (tb - ta)).transpose();
     for (int i = 0; i < 4; ++i) s.vertices.row(4 + i) = s.vertices.row(i) + w * out.transpose();
     s.faces = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
     if (mass_properties(s).volume < 0)

@@ -63,7 +63,16 @@ GeneratedAssembly assembly_from_tessellation(const gen::Tessellation& t, const G
       abutted = abutted || (t.point_supported[size_t(u)] && t.point_supported[size_t(v)] && edge_count[{std::min(u, v), std::max(u, v)}] == 1);
     }
     if (inf.supported && (o.fix_supported || !abutted)) {
-      a.supports.push_back(t.solids[b]);
+      // a fixed block collides like a dynamic one: as its convex pieces when it has them
+      if (b < t.pieces.size() && !t.pieces[b].empty()) {
+        for (gen::Block piece : t.pieces[b]) {
+          if (gen::mass_properties(piece).volume < 0)
+            for (auto& face : piece.faces) std::reverse(face.begin(), face.end());
+          a.supports.push_back(std::move(piece));
+        }
+      } else {
+        a.supports.push_back(t.solids[b]);
+      }
       ++g.fixed_springers;
       continue;
     }

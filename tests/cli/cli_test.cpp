@@ -293,11 +293,11 @@ TEST(Run, TargetSceneGoesFromSurfaceToBulletVerdict) {
   EXPECT_GT(rep["collapse_load_factor"].get<double>(), 0.0);
   EXPECT_GT(rep["blocks"].get<int>(), 20);
   // physical law: the weight Bullet carried (its body masses x g) is density x g x the exact
-  // polyhedral volume of the dynamic blocks; the supported ring is fixed (paper: the base holds it)
+  // polyhedral volume of the dynamic blocks (boundary blocks rest on abutments: all dynamic)
   const auto& simr = rep["simulation"];
-  EXPECT_GT(simr["fixed_springers"].get<int>(), 0);
   EXPECT_EQ(simr["fixed_springers"].get<int>() + simr["dynamic_blocks"].get<int>(), rep["blocks"].get<int>());
-  EXPECT_LT(simr["dynamic_volume_m3"].get<double>(), rep["tessellation"]["volume_sum_m3"].get<double>());
+  EXPECT_GT(simr["abutments"].get<int>(), 0);
+  EXPECT_LE(simr["dynamic_volume_m3"].get<double>(), rep["tessellation"]["volume_sum_m3"].get<double>() * (1 + 1e-12));
   EXPECT_NEAR(simr["total_weight_N"].get<double>(), 2000.0 * 9.81 * simr["dynamic_volume_m3"].get<double>(),
               1e-6 * simr["total_weight_N"].get<double>());
   for (const char* f : {"form.svg", "force.svg", "pattern.svg", "render.png", "blocks.glb", "parts.json", "collapse.glb",

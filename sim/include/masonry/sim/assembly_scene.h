@@ -26,7 +26,7 @@ struct SimulationSpec {
   std::string protocol = "formwork";
   int load_block = -1;                // -1: the assembly's own choice
   bool verdict_after_ramp_set = false; // the scene chose simulation.verdict_after_ramp
-  std::string supported_blocks = "fixed";  // generated blocks on supports: fixed | abutments
+  std::string supported_blocks = "abutments";  // generated blocks on supports: fixed | abutments
 };
 /// \throws masonry::InvalidInput naming `path` and the JSON path.
 SimulationSpec parse_simulation(const std::string& json_text, const std::string& path,

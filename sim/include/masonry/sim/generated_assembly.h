@@ -12,10 +12,11 @@ struct GeneratedAssemblyOptions {
   double density_kg_m3 = 2000.0;
   double friction = 0.8;
   double formwork_depth = 0.0;  ///< [m] slab under each block's intrados (0: the shell thickness)
-  /// true (default, the paper's printed models: "a wooden base ... to hold the supported blocks
-  /// in place"): every block touching a support is fixed. false: blocks with a supported
-  /// boundary face rest on static abutment prisms and may slide or rock on them.
-  bool fix_supported = true;
+  /// false (default): blocks with a supported boundary face rest on static abutment prisms and
+  /// may slide or rock on them; blocks on interior supports are fixed. true (the paper's
+  /// printed models: "a wooden base ... to hold the supported blocks in place"): every block
+  /// touching a support is fixed.
+  bool fix_supported = false;
 };
 
 struct GeneratedAssembly {
