@@ -42,7 +42,20 @@ struct Point {
 struct Sweep {
   std::string name, stage, knob, time_label, error_label, scene;
   std::vector<Point> points;
+  std::vector<std::string> failures;  // settings that gave no result, with the error
 };
+
+// Runs one setting; a setting that fails (e.g. a support lost at a coarse resolution) is
+// recorded, not fatal.
+template <class F>
+void attempt(Sweep& s, const std::string& setting, F f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    std::cerr << "[speed_vs_error]   failed: " << e.what() << "\n";
+    s.failures.push_back(setting + ": " + e.what());
+  }
+}
 
 struct FitRun {
   double t_form = 0, t_fit = 0, hausdorff = 0, max_angle = 0, err = 0;
@@ -140,48 +153,57 @@ int main(int argc, char** argv) {
   auto log = [](const std::string& s) { std::cerr << "[speed_vs_error] " << s << "\n"; };
 
   {  // 1. domain samples
-    Sweep s{"domain samples", "form", "form_diagram.generate.domain_vertices", "T_Γ+ [s]", "d_H of the best fit / diagonal", "teaser", {}};
+    Sweep s{"domain samples", "form", "form_diagram.generate.domain_vertices", "T_Γ+ [s]", "d_H of the best fit / diagonal", "teaser", {}, {}};
     for (int n : quick ? std::vector<int>{2500, 10000} : std::vector<int>{2500, 5000, 10000, 20000, 40000}) {
       log("domain samples " + std::to_string(n));
-      const FitRun r = fit(teaser, {"form_diagram.generate.domain_vertices=" + std::to_string(n)});
+      attempt(s, std::to_string(n), [&] {
+        const FitRun r = fit(teaser, {"form_diagram.generate.domain_vertices=" + std::to_string(n)});
       s.points.push_back({std::to_string(n), r.t_form, r.hausdorff, n == 10000});
+      });
     }
     sweeps.push_back(s);
   }
   {  // 2. form vertex count
-    Sweep s{"form vertex count", "form+fit", "form_diagram.generate.vertices", "T_Γ+ + T_bestfit [s]", "d_H / diagonal", "teaser", {}};
+    Sweep s{"form vertex count", "form+fit", "form_diagram.generate.vertices", "T_Γ+ + T_bestfit [s]", "d_H / diagonal", "teaser", {}, {}};
     for (int n : quick ? std::vector<int>{250, 860} : std::vector<int>{150, 250, 500, 860, 1500, 2500}) {
       log("form vertices " + std::to_string(n));
-      const FitRun r = fit(teaser, {"form_diagram.generate.vertices=" + std::to_string(n)});
+      attempt(s, std::to_string(n), [&] {
+        const FitRun r = fit(teaser, {"form_diagram.generate.vertices=" + std::to_string(n)});
       s.points.push_back({std::to_string(n), r.t_form + r.t_fit, r.hausdorff, n == 860});
+      });
     }
     sweeps.push_back(s);
   }
   {  // 3. angle tolerance
-    Sweep s{"angle tolerance", "fit", "fit.max_angle_deg", "T_bestfit [s]", "max angle between Γ and Γ* [deg]", "teaser", {}};
+    Sweep s{"angle tolerance", "fit", "fit.max_angle_deg", "T_bestfit [s]", "max angle between Γ and Γ* [deg]", "teaser", {}, {}};
     for (double a : quick ? std::vector<double>{1.0, 0.01} : std::vector<double>{1.0, 0.1, 0.01, 1e-3, 1e-4}) {
       log("angle tolerance " + fmt(a));
-      const FitRun r = fit(teaser, {"fit.max_angle_deg=" + fmt(a, 6)});
+      attempt(s, fmt(a), [&] {
+        const FitRun r = fit(teaser, {"fit.max_angle_deg=" + fmt(a, 6)});
       s.points.push_back({fmt(a) + "°", r.t_fit, std::max(r.max_angle, 1e-14), a == 0.01});
+      });
     }
     sweeps.push_back(s);
   }
   {  // 4. best-fit iterations
-    Sweep s{"best-fit iterations", "fit", "fit.max_iterations", "T_bestfit [s]", "d_H / diagonal", "teaser", {}};
+    Sweep s{"best-fit iterations", "fit", "fit.max_iterations", "T_bestfit [s]", "d_H / diagonal", "teaser", {}, {}};
     for (int n : quick ? std::vector<int>{10, 3000} : std::vector<int>{1, 10, 30, 100, 300, 1000, 3000}) {
       log("best-fit iterations " + std::to_string(n));
-      const FitRun r = fit(teaser, {"fit.max_iterations=" + std::to_string(n)});
+      attempt(s, std::to_string(n), [&] {
+        const FitRun r = fit(teaser, {"fit.max_iterations=" + std::to_string(n)});
       s.points.push_back({std::to_string(n), r.t_fit, r.hausdorff, n == 3000});
+      });
     }
     sweeps.push_back(s);
   }
   {  // 5. block count
-    Sweep s{"block count", "blocks", "blocks.count", "T_tess [s]", "|Σ block volumes / (area(S) t) − 1|", "teaser", {}};
+    Sweep s{"block count", "blocks", "blocks.count", "T_tess [s]", "|Σ block volumes / (area(S) t) − 1|", "teaser", {}, {}};
     log("blocks: fit");
     const FitRun r = fit(teaser, {});
     const auto S = gen::thrust_surface_field(r.pf.form, r.net.form, r.net.z);
     for (int n : quick ? std::vector<int>{120, 240} : std::vector<int>{60, 120, 240, 500, 1000}) {
       log("block count " + std::to_string(n));
+      attempt(s, std::to_string(n), [&] {
       gen::TessellationOptions o = r.scene.blocks;
       o.count = n;
       o.form_spacing = r.pf.generated ? r.pf.generated->remesh.metrics.spacing : 0.0;
@@ -189,12 +211,13 @@ int main(int argc, char** argv) {
       const gen::Tessellation t = gen::tessellate(r.scene.domain, *S, r.scene.supports, o, "teaser");
       const double dt = since(t0);
       s.points.push_back({std::to_string(t.metrics.blocks), dt, std::abs(t.metrics.volume_sum / t.metrics.shell_volume - 1.0), n == 240});
+      });
     }
     sweeps.push_back(s);
   }
   {  // 6. time step x solver iterations: Bullet's point-load collapse vs the LP limit load
     Sweep s{"time step × iterations", "sim", "simulation.time_step, simulation.iterations", "T_sim [s]",
-            "|λ_Bullet − λ_LP| / λ_LP", "arch 20 voussoirs, t/R 0.15", {}};
+            "|λ_Bullet − λ_LP| / λ_LP", "arch 20 voussoirs, t/R 0.15", {}, {}};
     sim::ArchParams ap;
     ap.thickness = 0.15;
     const sim::Assembly arch = sim::make_arch(ap, 0.8);
@@ -207,6 +230,7 @@ int main(int argc, char** argv) {
     for (const Setting& st : quick ? std::vector<Setting>{{120, 20}, {240, 50}}
                                    : std::vector<Setting>{{120, 20}, {240, 20}, {240, 50}, {480, 50}, {1000, 20}, {1000, 100}}) {
       log("sim " + fmt(st.hz) + " Hz x " + std::to_string(st.it));
+      attempt(s, fmt(st.hz) + " Hz x " + std::to_string(st.it), [&] {
       sim::SimSettings ss = sim::preset("screening");
       ss.world.time_step_s = 1.0 / st.hz;
       ss.world.solver_iterations = st.it;
@@ -214,6 +238,7 @@ int main(int argc, char** argv) {
       const sim::LoadReport lr = sim::run_point_load(arch, ss);
       s.points.push_back({fmt(st.hz) + " Hz×" + std::to_string(st.it), lr.wall_s,
                           std::abs(lr.collapse_load_factor - lp.load_factor) / lp.load_factor, st.hz == 240 && st.it == 50});
+      });
     }
     sweeps.push_back(s);
   }
@@ -239,8 +264,10 @@ int main(int argc, char** argv) {
          << (p.is_default ? "**default**" : "") << " |\n";
       pts.push_back({{"setting", p.knob}, {"time_s", p.time_s}, {"error", p.error}, {"pareto", p.pareto}, {"default", p.is_default}});
     }
+    for (const auto& f : s.failures) md << "\nNo result for " << f << "\n";
     md << "\n";
     js["points"] = pts;
+    js["failures"] = s.failures;
     all.push_back(js);
   }
   std::ofstream(out / "speed_vs_error.json") << all.dump(2) << "\n";
