@@ -50,6 +50,17 @@ struct Reader {
   }
 };
 
+Json parse_object(const std::string& text, const Reader& r) {
+  Json j;
+  try {
+    j = Json::parse(text);
+  } catch (const Json::parse_error& e) {
+    r.fail("/", std::string("malformed JSON: ") + e.what());
+  }
+  if (!j.is_object()) r.fail("/", "a scene must be a JSON object");
+  return j;
+}
+
 SimulationSpec read_simulation(const Json& j, const Reader& r) {
   SimulationSpec spec;
   const Json sim = j.value("simulation", Json::object());
@@ -112,13 +123,7 @@ bool has_assembly(const std::string& text) {
 AssemblyScene parse_assembly_scene(const std::string& text, const std::string& path) {
   AssemblyScene sc;
   const Reader r{path.empty() ? std::string("<scene>") : path, &sc.warnings};
-  Json j;
-  try {
-    j = Json::parse(text);
-  } catch (const Json::parse_error& e) {
-    r.fail("/", std::string("malformed JSON: ") + e.what());
-  }
-  if (!j.is_object()) r.fail("/", "a scene must be a JSON object");
+  Json j = parse_object(text, r);
   r.known(j, "", {"name", "description", "assembly", "material", "simulation"});
   sc.name = r.str(j, "name", "", "assembly");
   double density = 2000.0;
@@ -193,13 +198,7 @@ AssemblyScene parse_assembly_scene(const std::string& text, const std::string& p
 SimulationSpec parse_simulation(const std::string& text, const std::string& path, std::vector<std::string>* warnings) {
   std::vector<std::string> local;
   const Reader r{path.empty() ? std::string("<scene>") : path, warnings ? warnings : &local};
-  Json j;
-  try {
-    j = Json::parse(text);
-  } catch (const Json::parse_error& e) {
-    r.fail("/", std::string("malformed JSON: ") + e.what());
-  }
-  if (!j.is_object()) r.fail("/", "a scene must be a JSON object");
+  Json j = parse_object(text, r);
   return read_simulation(j, r);
 }
 
