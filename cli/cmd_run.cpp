@@ -31,14 +31,6 @@ struct RunArgs {
   std::string formats = "glb,obj";
 };
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw IoError(path + ": cannot open scene file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 std::string fmt(double x) {
   std::ostringstream o;
   o.precision(4);
@@ -46,14 +38,14 @@ std::string fmt(double x) {
   return o.str();
 }
 
-int run_target(const RunArgs& a) {
+int run_target(const RunArgs& a, const std::string& text) {
   auto log = [&](const std::string& s) {
     if (!a.quiet) std::cerr << "[masonry run] " << s << "\n";
   };
   const std::set<std::string> formats = parse_formats(a.formats);
   // simulation settings first: a bad key fails before minutes of work
   std::vector<std::string> sim_warnings;
-  sim::SimulationSpec spec = sim::parse_simulation(gen::apply_overrides(read_text(a.scene), a.sets, a.scene), a.scene, &sim_warnings);
+  sim::SimulationSpec spec = sim::parse_simulation(text, a.scene, &sim_warnings);
   for (const auto& w : sim_warnings) std::cerr << a.scene << ": warning: " << w << "\n";
   // Generated shells have hundreds of joints: their settlement under the gravity ramp is
   // reported, the verdict is on motion after it (unless the scene says otherwise).
@@ -162,7 +154,8 @@ int run_target(const RunArgs& a) {
 }
 
 int run_all(const RunArgs& a) {
-  if (!sim::has_assembly(gen::apply_overrides(read_text(a.scene), a.sets, a.scene))) return run_target(a);
+  const std::string text = scene_text(a.scene, a.sets);
+  if (!sim::has_assembly(text)) return run_target(a, text);
   sim::AssemblyScene sc = load_assembly_scene(a.scene, a.sets, "expected an assembly");
   auto log = [&](const std::string& s) {
     if (!a.quiet) std::cerr << "[masonry run] " << s << "\n";

@@ -12,13 +12,17 @@
 
 namespace masonry::cli {
 
-sim::AssemblyScene load_assembly_scene(const std::string& path, const std::vector<std::string>& sets,
-                                       const std::string& without_assembly) {
+std::string scene_text(const std::string& path, const std::vector<std::string>& sets) {
   std::ifstream in(path);
   if (!in) throw IoError(path + ": cannot open scene file");
   std::stringstream ss;
   ss << in.rdbuf();
-  const std::string text = gen::apply_overrides(ss.str(), sets, path);
+  return gen::apply_overrides(ss.str(), sets, path);
+}
+
+sim::AssemblyScene load_assembly_scene(const std::string& path, const std::vector<std::string>& sets,
+                                       const std::string& without_assembly) {
+  const std::string text = scene_text(path, sets);
   if (!sim::has_assembly(text)) throw InvalidInput(path + ": " + without_assembly);
   sim::AssemblyScene sc = sim::parse_assembly_scene(text, path);
   for (const auto& w : sc.warnings) std::cerr << path << ": warning: " << w << "\n";

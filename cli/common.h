@@ -15,6 +15,9 @@
 
 namespace masonry::cli {
 
+/// The scene file's text with the `--set` overrides applied. \throws IoError, InvalidInput.
+std::string scene_text(const std::string& path, const std::vector<std::string>& sets);
+
 /// Reads an assembly scene with `--set` overrides; prints its warnings. `without_assembly`
 /// completes the error for a scene that has none. \throws IoError, InvalidInput.
 sim::AssemblyScene load_assembly_scene(const std::string& path, const std::vector<std::string>& sets,

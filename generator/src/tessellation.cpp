@@ -638,7 +638,6 @@ Tessellation tessellate(const Domain& domain, const HeightField& surface, const 
     for (int v : f) q2.push_back(T.points.row(v).head<2>().transpose());
     return ear_clip(q2);
   };
-  std::map<std::pair<int, int>, Eigen::Vector3d> corner_top, corner_bot;  // (block, pattern vertex)
   for (int b = 0; b < nb; ++b) {
     const auto& f = st.faces[size_t(b)];
     const int k = int(f.size());
@@ -650,8 +649,6 @@ Tessellation tessellate(const Domain& domain, const HeightField& surface, const 
       const int v = f[size_t(i)];
       blk.vertices.row(i) = top(v).transpose();
       blk.vertices.row(k + i) = bot(v).transpose();
-      corner_top[{b, v}] = top(v);
-      corner_bot[{b, v}] = bot(v);
     }
     // Extrados and intrados: fans around the block's centre lifted onto S ± t/2 (a fan from a
     // corner would make degenerate triangles at the straight corners of a merged hexagon).
@@ -729,12 +726,11 @@ Tessellation tessellate(const Domain& domain, const HeightField& surface, const 
     const Eigen::Vector2d dir = (T.points.row(bq).head<2>() - T.points.row(a).head<2>()).normalized();
     const Eigen::Vector3d out(dir.y(), -dir.x(), 0.0);
     const double w = o.thickness;
-    const int blk = bs[0];
     Block s;
     s.vertices.resize(8, 3);
     // 10 % short of each end: at a convex corner of the boundary the abutments of the two
     // faces would otherwise reach into the neighbouring boundary block (twisted faces)
-    const Eigen::Vector3d ba = corner_bot.at({blk, a}), bb = corner_bot.at({blk, bq}), ta = corner_top.at({blk, a}), tb = corner_top.at({blk, bq});
+    const Eigen::Vector3d ba = bot(a), bb = bot(bq), ta = top(a), tb = top(bq);
     s.vertices.row(0) = (ba + 0.1 * (bb - ba)).transpose(), s.vertices.row(1) = (bb + 0.1 * (ba - bb)).transpose();
     s.vertices.row(2) = (tb + 0.1 * (ta - tb)).transpose(), s.vertices.row(3) = (ta + 0.1 * (tb - ta)).transpose();
     for (int i = 0; i < 4; ++i) s.vertices.row(4 + i) = s.vertices.row(i) + w * out.transpose();
