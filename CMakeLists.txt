@@ -32,6 +32,7 @@ pkg_check_modules(CLP REQUIRED IMPORTED_TARGET clp)
 add_subdirectory(generator)
 add_subdirectory(sim)
 add_subdirectory(verify)
+add_subdirectory(pipeline)
 add_subdirectory(cli)
 
 if(MASONRY_BUILD_TESTS)

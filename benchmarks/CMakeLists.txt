@@ -12,17 +12,17 @@ target_link_libraries(bench_verify PRIVATE masonry::sim masonry::verify nlohmann
 masonry_set_warnings(bench_verify)
 
 add_executable(bench_form bench_form.cpp)
-target_link_libraries(bench_form PRIVATE masonry::generator nlohmann_json::nlohmann_json)
+target_link_libraries(bench_form PRIVATE masonry::pipeline nlohmann_json::nlohmann_json)
 masonry_set_warnings(bench_form)
 
 add_executable(bench_blocks bench_blocks.cpp)
-target_link_libraries(bench_blocks PRIVATE masonry::generator nlohmann_json::nlohmann_json)
+target_link_libraries(bench_blocks PRIVATE masonry::pipeline nlohmann_json::nlohmann_json)
 masonry_set_warnings(bench_blocks)
 
 add_executable(bench_table1 bench_table1.cpp)
-target_link_libraries(bench_table1 PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(bench_table1 PRIVATE masonry::pipeline nlohmann_json::nlohmann_json)
 masonry_set_warnings(bench_table1)
 
 add_executable(bench_speed_error bench_speed_error.cpp)
-target_link_libraries(bench_speed_error PRIVATE masonry::generator masonry::sim masonry::verify nlohmann_json::nlohmann_json)
+target_link_libraries(bench_speed_error PRIVATE masonry::pipeline nlohmann_json::nlohmann_json)
 masonry_set_warnings(bench_speed_error)

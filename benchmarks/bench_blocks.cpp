@@ -8,11 +8,10 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "masonry/generator/metrics.h"
-#include "masonry/generator/scene.h"
-#include "masonry/generator/tessellation.h"
+#include "pipeline/pipeline.h"
 
 using namespace masonry::gen;
+namespace pipeline = masonry::pipeline;
 using Json = nlohmann::ordered_json;
 namespace fs = std::filesystem;
 
@@ -27,26 +26,27 @@ int main(int argc, char** argv) {
   Json rows = Json::array();
   std::ostringstream md;
   md << "# Block tessellation (paper §6)\n\n"
-     << "Generated form diagram (500 vertices) → best fit → blocks (thickness = material thickness). Tessellation time\n"
+     << "Generated form diagram (500 vertices) → best fit → blocks (thickness = material thickness). ShellBlocks time\n"
      << "= quad remesh of S + 2-RoSy field + 2-colouring + solids + CGAL validity checks; median of " << reps
      << " runs, 2-core machine. Paper: 5–69 s for 49–1,164 blocks. Goal: < 1 s for 1,000 blocks.\n\n"
      << "| scene | target | blocks | hexagons | other degrees | conflicts | skipped | sliding chain (blocks / quads) | non-convex | "
         "volume / shell | T_tess s (quad mesh / pattern / solids) |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const char* name : {"default.json", "paraboloid.json", "dome.json", "fig6_heuristics.json"}) {
     std::cerr << "[bench_blocks] " << name << ": fit\n";
-    Scene sc = load_scene((scenes / name).string(), {"form_diagram={\"generate\":{}}"});
-    PreparedForm pf = build_form_diagram(sc);
-    const ThrustNetwork net = fit_thrust_network(pf.form, pf.topo, *sc.target, sc.fit);
-    const auto S = thrust_surface_field(pf.form, net.form, net.z);
+    const pipeline::RunOptions quiet{true, "bench_blocks"};
+    const pipeline::FitStage fit =
+        pipeline::run_fit(load_scene((scenes / name).string(), {"form_diagram={\"generate\":{}}"}), {}, quiet);
+    const Scene& sc = fit.scene;
+    const auto S = pipeline::fitted_surface(fit);
     for (int count : {250, 1000}) {
       std::cerr << "[bench_blocks] " << name << ": " << count << " blocks\n";
       TessellationOptions o = sc.blocks;
       o.count = count;
       o.size = 0;
       std::vector<double> tt;
-      Tessellation t;
+      ShellBlocks t;
       for (int r = 0; r < reps; ++r) {
-        t = tessellate(sc.domain, *S, sc.supports, o, name);
+        t = pipeline::run_blocks(sc, *S, o, 1.0, kDefaultFriction, quiet).shell;
         tt.push_back(t.metrics.time_total_s);
       }
       std::sort(tt.begin(), tt.end());

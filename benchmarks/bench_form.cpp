@@ -10,10 +10,13 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "masonry/generator/form_generate.h"
-#include "masonry/generator/metrics.h"
-#include "masonry/generator/output.h"
-#include "masonry/generator/scene.h"
+#include "generator/form/form_generate.h"
+#include "generator/tna/metrics.h"
+#include "generator/io/output.h"
+#include "generator/io/scene.h"
+#include "generator/io/form_svg.h"
+#include "pipeline/pipeline.h"
+#include "generator/io/targets.h"
 
 using namespace masonry::gen;
 using Json = nlohmann::ordered_json;
@@ -149,14 +152,16 @@ int main(int argc, char** argv) {
   for (size_t k = 0; k < variants.size(); ++k) {
     const auto& v = variants[k];
     std::cerr << "[bench_form] fig6: " << v.name << "\n";
-    Scene sc = load_scene((scenes / "fig6_heuristics.json").string(), {"form_diagram.generate.heuristics=" + v.json});
-    PreparedForm pf = build_form_diagram(sc);
-    const ThrustNetwork net = fit_thrust_network(pf.form, pf.topo, *sc.target, sc.fit);
-    FormDiagram ff = pf.form;
-    ff.vertices = net.form;
-    const double diag = bounding_box_diagonal(net.form, net.z);
-    const double err = max_relative_residual(net.form, net.z, net.w, net.loads, pf.topo);
-    const HausdorffResult hd = hausdorff_to_target(net.form, net.z, triangulate_faces(ff, net.form), *sc.target, 8);
+    const masonry::pipeline::FitStage fit = masonry::pipeline::run_fit(
+        load_scene((scenes / "fig6_heuristics.json").string(), {"form_diagram.generate.heuristics=" + v.json}), {8},
+        {true, "bench_form"});
+    const Scene& sc = fit.scene;
+    const PreparedForm& pf = fit.pf;
+    const ThrustNetwork& net = fit.net;
+    const FormDiagram& ff = fit.final_form;
+    const double diag = fit.diagonal;
+    const double err = fit.max_relative_residual;
+    const HausdorffResult& hd = fit.hausdorff;
     const auto& m = pf.generated->remesh.metrics;
     const std::string tag = std::to_string(k) + "_" + v.name.substr(0, v.name.find(' '));
     std::ofstream(out / "fig6" / (tag + "_form.svg")) << form_plan_svg(sc.domain, pf.form, pf.generated->remesh.streamlines);
@@ -164,10 +169,10 @@ int main(int argc, char** argv) {
     std::ofstream(out / "fig6" / (tag + "_forces.svg")) << form_svg(ff, pf.topo, net);
     const double fit_s = net.time_reciprocal_s + net.time_best_fit_s + net.time_finish_s;
     f6 << "| " << v.name << " | " << m.vertices << " | " << fmt(100 * m.quad_fraction, 1) << " % | " << pf.topo.edges.size()
-       << " | " << net.status << (net.self_supporting ? "" : " (not self-supporting)") << " | " << net.iterations << " | "
+       << " | " << to_string(net.status) << (net.self_supporting ? "" : " (not self-supporting)") << " | " << net.iterations << " | "
        << err << " | " << fmt(hd.distance / diag, 4) << " | " << fmt(fit_s, 2) << " |\n";
     f6rows.push_back({{"heuristics", v.name}, {"vertices", m.vertices}, {"quad_fraction", m.quad_fraction},
-                      {"unsupported_edges", pf.topo.edges.size()}, {"status", net.status},
+                      {"unsupported_edges", pf.topo.edges.size()}, {"status", to_string(net.status)},
                       {"self_supporting", net.self_supporting}, {"scale_r", net.scale_r}, {"iterations", net.iterations},
                       {"max_relative_residual", err}, {"hausdorff", hd.distance / diag},
                       {"max_height_error", (net.z - sc.target->heights(net.form)).cwiseAbs().maxCoeff() / diag},

@@ -15,7 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "masonry/sim/protocols.h"
+#include "sim/protocols.h"
 
 using namespace masonry::sim;
 using Json = nlohmann::ordered_json;

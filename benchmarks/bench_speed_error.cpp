@@ -16,12 +16,10 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "masonry/generator/metrics.h"
-#include "masonry/generator/scene.h"
-#include "masonry/generator/tessellation.h"
-#include "masonry/sim/assemblies.h"
-#include "masonry/sim/protocols.h"
-#include "masonry/verify/rbe.h"
+#include "pipeline/pipeline.h"
+#include "sim/assemblies.h"
+#include "sim/protocols.h"
+#include "verify/rbe.h"
 
 using namespace masonry;
 using Json = nlohmann::ordered_json;
@@ -30,7 +28,6 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
-double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 struct Point {
   std::string knob;
@@ -57,28 +54,21 @@ void attempt(Sweep& s, const std::string& setting, F f) {
   }
 }
 
+// One fit through the pipeline (pipeline::run_fit, as `masonry fit`), with the figures the sweeps plot.
 struct FitRun {
   double t_form = 0, t_fit = 0, hausdorff = 0, max_angle = 0, err = 0;
-  gen::Scene scene;
-  gen::PreparedForm pf;
-  gen::ThrustNetwork net;
+  pipeline::FitStage stage;
 };
 
 FitRun fit(const fs::path& scene, const std::vector<std::string>& sets) {
   FitRun r;
-  r.scene = gen::load_scene(scene.string(), sets);
-  auto t0 = Clock::now();
-  r.pf = gen::build_form_diagram(r.scene);
-  r.t_form = since(t0);
-  t0 = Clock::now();
-  r.net = gen::fit_thrust_network(r.pf.form, r.pf.topo, *r.scene.target, r.scene.fit);
-  r.t_fit = since(t0);
-  gen::FormDiagram f = r.pf.form;
-  f.vertices = r.net.form;
-  const double diag = gen::bounding_box_diagonal(r.net.form, r.net.z);
-  r.hausdorff = gen::hausdorff_to_target(r.net.form, r.net.z, gen::triangulate_faces(f, r.net.form), *r.scene.target).distance / diag;
-  r.max_angle = gen::edge_angles_deg(r.net.form, r.net.dual, r.pf.topo).maxCoeff();
-  r.err = gen::max_relative_residual(r.net.form, r.net.z, r.net.w, r.net.loads, r.pf.topo);
+  r.stage = pipeline::run_fit(gen::load_scene(scene.string(), sets), {}, {true, "speed_vs_error"});
+  const auto& f = r.stage;
+  r.t_form = f.time_form_s;
+  r.t_fit = f.net.time_reciprocal_s + f.net.time_best_fit_s + f.net.time_finish_s;
+  r.hausdorff = f.hausdorff.distance / f.diagonal;
+  r.max_angle = f.max_angle_deg;
+  r.err = f.max_relative_residual;
   return r;
 }
 
@@ -200,16 +190,16 @@ int main(int argc, char** argv) {
     Sweep s{"block count", "blocks", "blocks.count", "T_tess [s]", "|Σ block volumes / (area(S) t) − 1|", "teaser", {}, {}};
     log("blocks: fit");
     const FitRun r = fit(teaser, {});
-    const auto S = gen::thrust_surface_field(r.pf.form, r.net.form, r.net.z);
+    const auto S = pipeline::fitted_surface(r.stage);
     for (int n : quick ? std::vector<int>{120, 240} : std::vector<int>{60, 120, 240, 500, 1000}) {
       log("block count " + std::to_string(n));
       attempt(s, std::to_string(n), [&] {
-      gen::TessellationOptions o = r.scene.blocks;
+      gen::TessellationOptions o = r.stage.scene.blocks;
       o.count = n;
-      o.form_spacing = r.pf.generated ? r.pf.generated->remesh.metrics.spacing : 0.0;
-      const auto t0 = Clock::now();
-      const gen::Tessellation t = gen::tessellate(r.scene.domain, *S, r.scene.supports, o, "teaser");
-      const double dt = since(t0);
+      o.form_spacing = pipeline::form_spacing(r.stage);
+      const pipeline::BlocksStage b = pipeline::run_blocks(r.stage.scene, *S, o, 1.0, gen::kDefaultFriction, {true, "speed_vs_error"});
+      const gen::ShellBlocks& t = b.shell;
+      const double dt = t.metrics.time_total_s;
       s.points.push_back({std::to_string(t.metrics.blocks), dt, std::abs(t.metrics.volume_sum / t.metrics.shell_volume - 1.0), n == 240});
       });
     }

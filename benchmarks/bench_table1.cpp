@@ -1,4 +1,4 @@
-// Table 1 of the paper, line by line: runs `masonry run` on each of the paper's scenes and
+// Table 1 of the paper, line by line: runs the whole job (pipeline::run_target, as `masonry run`) on each of the paper's scenes and
 // writes OUT/table1.md and OUT/table1.json (one row per scene: `name`, the report.json keys,
 // and the paper's figures under `paper`).
 //
@@ -13,6 +13,10 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "generator/core/errors.h"
+#include "pipeline/pipeline.h"
+#include "pipeline/report.h"
 
 namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
@@ -47,32 +51,28 @@ std::string num(const Json& j, const char* key, const char* fmt) {
   return b;
 }
 
-std::string quote(const std::string& s) { return "'" + s + "'"; }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc < 4) {
-    std::cerr << "usage: bench_table1 MASONRY SCENES_DIR OUT_DIR [--only NAME] [--set KEY=VALUE ...]\n";
+  if (argc < 3) {
+    std::cerr << "usage: bench_table1 SCENES_DIR OUT_DIR [--only NAME] [--set KEY=VALUE ...]\n";
     return 2;
   }
-  const std::string masonry = argv[1];
-  const fs::path scenes = argv[2], out = argv[3];
-  std::string only, sets;
-  for (int i = 4; i + 1 < argc; i += 2) {
+  const fs::path scenes = argv[1], out = argv[2];
+  std::string only;
+  std::vector<std::string> sets;
+  for (int i = 3; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--only") only = argv[i + 1];
-    else if (a == "--set") sets += " --set " + quote(argv[i + 1]);
+    else if (a == "--set") sets.push_back(argv[i + 1]);
   }
   fs::create_directories(out);
-  const fs::path work = fs::temp_directory_path() / "masonry-table1";
-  fs::remove_all(work);
-  fs::create_directories(work);
   Json rows = Json::array();
   std::ostringstream md;
   md << "# Table 1, side by side\n\n"
      << "Each scene of the paper rebuilt in `scenes/` (see scenes/README.md), run end to end with\n"
-     << "`masonry run` (form diagram → best fit → blocks → Bullet formwork removal and point-load\n"
+     << "`pipeline::run_target`, i.e. `masonry run` (form diagram → best fit → blocks → Bullet formwork removal and point-load\n"
      << "collapse) on this machine (2 cores, one run each; timings are wall times of that run).\n"
      << "Paper: MATLAB + C++ on a 3.4 GHz i7 quad-core. Each cell: ours / paper.\n\n"
      << "| Model | \\|E_U\\| | T_Γ+ [s] | T_bestfit [s] | T_tess [s] | #B | Err | d_H | fit status | stands | max displ. / span | collapse load / weight | T_sim [s] |\n"
@@ -91,29 +91,30 @@ int main(int argc, char** argv) {
       rows.push_back(row);
       continue;
     }
-    const fs::path dir = work / p.name;
-    const std::string cmd = quote(masonry) + " run " + quote(scene.string()) + " --out " + quote(dir.string()) +
-                            " -q --formats glb" + sets + " 2> " + quote((work / (std::string(p.name) + ".log")).string());
     std::cerr << "[table1] " << p.name << " ..." << std::flush;
     const auto t0 = std::chrono::steady_clock::now();
-    const int rc = std::system(cmd.c_str());
+    Json rep;
+    int rc = 0;
+    try {
+      const auto run = masonry::pipeline::run_target(masonry::pipeline::scene_text(scene.string(), sets), scene.string(),
+                                                     {true, "table1"});
+      if (run.stopped_after_fit) {
+        rep = masonry::pipeline::fit_report(run.fit, "run");
+        rep["stopped_after"] = "fit";
+        rc = masonry::kExitStrict;
+      } else {
+        rep = masonry::pipeline::run_report(run.fit, *run.blocks, *run.simulation);
+      }
+    } catch (const std::exception& e) {
+      rc = 1;
+      row["error"] = e.what();
+    }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::cerr << " exit " << rc << ", " << wall << " s\n";
     row["exit_code"] = rc;
     row["wall_s"] = wall;
-    Json rep;
-    if (rc == 0 && fs::exists(dir / "report.json")) {
-      std::ifstream in(dir / "report.json");
-      rep = Json::parse(in);
-      for (auto it = rep.begin(); it != rep.end(); ++it) row[it.key()] = it.value();
-      row["name"] = p.name;
-    } else {
-      std::ifstream log(work / (std::string(p.name) + ".log"));
-      std::string line, last;
-      while (std::getline(log, line))
-        if (!line.empty()) last = line;
-      row["error"] = last;
-    }
+    for (auto it = rep.begin(); it != rep.end(); ++it) row[it.key()] = it.value();
+    row["name"] = p.name;
     auto pair = [&](const char* key, const char* fmt, double paper) {
       char b[64];
       std::snprintf(b, sizeof b, fmt, paper);

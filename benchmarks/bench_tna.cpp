@@ -3,12 +3,14 @@
 // that is not self-supporting. Counters carry the accuracy reached, so speed is read against error.
 #include <benchmark/benchmark.h>
 
-#include "masonry/generator/best_fit.h"
-#include "masonry/generator/form_diagram.h"
-#include "masonry/generator/loads.h"
-#include "masonry/generator/metrics.h"
-#include "masonry/generator/reciprocal.h"
-#include "masonry/generator/vertical.h"
+#include "generator/tna/best_fit.h"
+#include "generator/tna/form_diagram.h"
+#include "generator/tna/loads.h"
+#include "generator/tna/metrics.h"
+#include "generator/tna/reciprocal.h"
+#include "generator/tna/vertical.h"
+#include "generator/io/targets.h"
+#include "generator/io/form_svg.h"
 
 using namespace masonry::gen;
 

@@ -8,8 +8,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "masonry/sim/protocols.h"
-#include "masonry/verify/rbe.h"
+#include "sim/protocols.h"
+#include "verify/rbe.h"
 
 using namespace masonry;
 using Json = nlohmann::ordered_json;

@@ -16,7 +16,7 @@ cmake --build build -j 2 --target bench_form
 ./build/benchmarks/bench_form "benchmarks/results/$machine" scenes ${FORM_QUICK:+--quick}
 cmake --build build -j 2 --target bench_blocks
 ./build/benchmarks/bench_blocks "benchmarks/results/$machine" scenes ${FORM_QUICK:+--quick}
-cmake --build build -j 2 --target bench_table1 masonry
-./build/benchmarks/bench_table1 "$PWD/build/masonry" scenes benchmarks/results
+cmake --build build -j 2 --target bench_table1
+./build/benchmarks/bench_table1 scenes benchmarks/results
 cmake --build build -j 2 --target bench_speed_error
 ./build/benchmarks/bench_speed_error benchmarks/results scenes ${FORM_QUICK:+--quick}

@@ -1,24 +1,17 @@
 // masonry blocks SCENE.json --out DIR: form diagram → best fit → staggered blocks (paper §6) →
 // exports for 3D printing (STL per block, parts manifest, 3MF kit) and game engines (GLB), OBJ,
 // the pattern in plan (SVG) and a render (PNG).
-#include <chrono>
+#include <cmath>
 #include <fstream>
 #include <optional>
-#include <iostream>
-#include <set>
-#include <sstream>
 
-#include "commands.h"
-#include "common.h"
-#include "masonry/generator/errors.h"
-#include "masonry/generator/export.h"
-#include "masonry/generator/metrics.h"
-#include "masonry/generator/output.h"
+#include "cli/commands.h"
+#include "generator/io/targets.h"
+#include "pipeline/outputs.h"
+#include "pipeline/report.h"
 
 namespace masonry::cli {
 namespace {
-
-using namespace masonry::gen;
 
 struct BlocksArgs {
   std::string scene, out;
@@ -31,59 +24,60 @@ struct BlocksArgs {
 };
 
 int run_blocks(const BlocksArgs& a) {
-  auto log = [&](const std::string& s) {
-    if (!a.quiet) std::cerr << "[masonry blocks] " << s << "\n";
-  };
-  const std::set<std::string> formats = parse_formats(a.formats);
+  const pipeline::RunOptions ro{a.quiet, "blocks"};
+  const std::set<std::string> formats = pipeline::parse_formats(a.formats);
+  const std::string text = pipeline::scene_text(a.scene, a.sets);
+  std::vector<std::string> ignored;  // simulation warnings belong to `simulate` and `run`
+  const sim::SimulationSpec spec = sim::parse_simulation(text, a.scene, &ignored);
+  gen::Scene scene = gen::parse_scene(text, a.scene);
+  ro.warn(a.scene, scene.warnings);
   // The surface S: a fresh fit, or the thrust.obj of a previous `masonry fit` / `blocks` run.
-  std::optional<FitStage> fit;
-  Scene reused;
-  std::shared_ptr<HeightField> S;
-  nlohmann::ordered_json previous_report;
+  std::optional<pipeline::FitStage> fit;
+  std::shared_ptr<gen::HeightField> S;
+  pipeline::Json base = pipeline::Json::object();
   double spacing = 0;
   if (a.fit_from.empty()) {
-    fit.emplace(fit_stage(a.scene, a.sets, a.quiet, 8, "blocks"));
-    if (fit_failed(*fit)) return stop_after_failed_fit(*fit, a.out, "blocks");
-    S = fitted_surface(*fit);
-    spacing = form_spacing(*fit);
+    fit.emplace(pipeline::run_fit(std::move(scene), {}, ro));
+    if (fit->failed()) {
+      pipeline::write_failed_fit(*fit, a.out, "blocks");
+      return kExitStrict;
+    }
+    S = pipeline::fitted_surface(*fit);
+    spacing = pipeline::form_spacing(*fit);
+    base = pipeline::fit_report(*fit, "blocks");
   } else {
-    reused = load_scene(a.scene, a.sets);
-    const LoadedMesh m = load_mesh(a.fit_from + "/thrust.obj", "--fit-from " + a.fit_from);
+    const gen::LoadedMesh m = gen::load_mesh(a.fit_from + "/thrust.obj", "--fit-from " + a.fit_from);
     std::ifstream in(a.fit_from + "/report.json");
-    if (in) previous_report = nlohmann::ordered_json::parse(in, nullptr, false);
-    log("reusing the fitted surface of " + a.fit_from + " (" + std::to_string(m.V.rows()) + " vertices)");
-    spacing = std::sqrt(std::abs(signed_area(reused.domain.outer)) / std::max<Eigen::Index>(1, m.V.rows()));
+    if (in) {
+      const auto previous = pipeline::Json::parse(in, nullptr, false);
+      if (previous.is_object()) base = previous;
+    }
+    base["fit_from"] = a.fit_from;
+    ro.log("reusing the fitted surface of " + a.fit_from + " (" + std::to_string(m.V.rows()) + " vertices)");
+    spacing = std::sqrt(std::abs(gen::signed_area(scene.domain.outer)) / std::max<Eigen::Index>(1, m.V.rows()));
     try {
-      S = make_mesh_field(m.V, m.F);
+      S = gen::make_mesh_field(m.V, m.F);
     } catch (const InvalidInput& e) {
       throw InvalidInput(a.scene + ": the fitted surface is not a height field: " + e.what());
     }
   }
-  const Scene& sc = fit ? fit->scene : reused;
-  TessellationOptions to = sc.blocks;
+  const gen::Scene& sc = fit ? fit->scene : scene;
+  gen::TessellationOptions to = sc.blocks;
   if (a.thickness != 0) to.thickness = a.thickness;
   if (a.count > 0) to.count = a.count, to.size = 0;
   if (a.size > 0) to.size = a.size;
   to.form_spacing = spacing;
-  const BlocksStage b = blocks_stage(sc, *S, to, a.print_scale > 0 ? a.print_scale : sc.print_scale, a.quiet, "blocks");
-  nlohmann::ordered_json r = fit ? fit->report : (previous_report.is_object() ? previous_report : nlohmann::ordered_json::object());
-  if (!fit) r["fit_from"] = a.fit_from;
-  r["command"] = "blocks";
-  r["blocks"] = b.t.metrics.blocks;
-  r["time_tessellation_s"] = b.t.metrics.time_total_s;
-  r["tessellation"] = b.report;
-  AtomicOutputDir out(a.out);
-  if (fit) {
-    out.write("thrust.obj", thrust_obj(fit->final_form, fit->net));
-    out.write("form.svg", form_svg(fit->final_form, fit->pf.topo, fit->net));
-    out.write("force.svg", force_svg(fit->final_form, fit->pf.topo, fit->net));
-  }
-  write_block_outputs(out, sc, b, formats);
-  out.write("report.json", r.dump(2) + "\n");
+  const pipeline::BlocksStage b =
+      pipeline::run_blocks(sc, *S, to, a.print_scale > 0 ? a.print_scale : sc.print_scale, spec.friction, ro);
+  gen::AtomicOutputDir out(a.out);
+  if (fit) pipeline::write_fit_outputs(out, *fit, false);
+  pipeline::write_block_outputs(out, sc, b, formats);
+  out.write("report.json", pipeline::blocks_report(std::move(base), b).dump(2) + "\n");
   out.commit();
-  log("wrote " + a.out + "/{report.json, pattern.svg, render.png, parts.json, parts.csv" +
-      (formats.count("stl") ? ", stl/" : "") + (formats.count("3mf") ? ", kit.3mf" : "") + (formats.count("glb") ? ", blocks.glb" : "") +
-      (formats.count("obj") ? ", blocks.obj" : "") + (fit ? ", thrust.obj, form.svg, force.svg}" : "}"));
+  ro.log("wrote " + a.out + "/{report.json, pattern.svg, render.png, parts.json, parts.csv" +
+         (formats.count("stl") ? ", stl/" : "") + (formats.count("3mf") ? ", kit.3mf" : "") +
+         (formats.count("glb") ? ", blocks.glb" : "") + (formats.count("obj") ? ", blocks.obj" : "") +
+         (fit ? ", thrust.obj, form.svg, force.svg}" : "}"));
   return kExitOk;
 }
 

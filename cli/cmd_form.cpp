@@ -1,19 +1,10 @@
 // masonry form SCENE.json --out DIR: the structurally-informed form diagram (paper §4) alone.
-#include <chrono>
-#include <iostream>
-#include <nlohmann/json.hpp>
-
-#include "commands.h"
-#include "common.h"
-#include "masonry/generator/errors.h"
-#include "masonry/generator/form_generate.h"
-#include "masonry/generator/output.h"
-#include "masonry/generator/scene.h"
+#include "cli/commands.h"
+#include "pipeline/outputs.h"
+#include "pipeline/report.h"
 
 namespace masonry::cli {
 namespace {
-
-using namespace masonry::gen;
 
 struct FormArgs {
   std::string scene, out;
@@ -22,39 +13,15 @@ struct FormArgs {
 };
 
 int run_form(const FormArgs& a) {
-  auto log = [&](const std::string& s) {
-    if (!a.quiet) std::cerr << "[masonry form] " << s << "\n";
-  };
-  Scene scene = load_scene(a.scene, a.sets);
-  for (const auto& w : scene.warnings) std::cerr << a.scene << ": warning: " << w << "\n";
-  if (scene.form_kind != "generate")
-    throw InvalidInput(a.scene + ": /form_diagram: `masonry form` needs {\"generate\": {...}} (or --set form_diagram={\"generate\":{}})");
-  log("meshing the domain, field, remeshing (target " + std::to_string(scene.generate.target_vertices) + " vertices)");
-  PreparedForm pf = build_form_diagram(scene);
-  const GeneratedForm& g = *pf.generated;
-  for (const auto& w : g.warnings) std::cerr << a.scene << ": warning: " << w << "\n";
-  log("domain mesh " + std::to_string(g.mesh.V.rows()) + " vertices; " + std::to_string(g.field.singularities.size()) +
-      " singularities; Γ+ " + std::to_string(pf.form.vertices.rows()) + " vertices, " +
-      std::to_string(pf.form.faces.size()) + " faces, " + std::to_string(pf.topo.edges.size()) + " unsupported edges");
-  nlohmann::ordered_json r;
-  r["scene"] = scene.name;
-  r["command"] = "form";
-  r["vertices"] = pf.form.vertices.rows();
-  r["faces"] = pf.form.faces.size();
-  r["unsupported_edges"] = pf.topo.edges.size();
-  r["open_chains"] = pf.topo.chains.size();
-  r["time_form_diagram_s"] = g.time_total_s;
-  r["form_diagram"] = generated_form_report(g);
-  r["warnings"] = scene.warnings;
-  std::vector<double> z;
-  for (Eigen::Index v = 0; v < pf.form.vertices.rows(); ++v) z.push_back(scene.target->height(pf.form.vertices(v, 0), pf.form.vertices(v, 1)));
-  AtomicOutputDir out(a.out);
-  out.write("form_diagram.json", form_diagram_json(pf.form, z));
-  out.write("field.svg", field_svg(scene.domain, g));
-  out.write("form.svg", form_plan_svg(scene.domain, pf.form, g.remesh.streamlines));
-  out.write("report.json", r.dump(2) + "\n");
+  const pipeline::RunOptions ro{a.quiet, "form"};
+  gen::Scene scene = gen::load_scene(a.scene, a.sets);
+  ro.warn(a.scene, scene.warnings);
+  const pipeline::FormStage f = pipeline::run_form(std::move(scene), ro);
+  gen::AtomicOutputDir out(a.out);
+  pipeline::write_form_outputs(out, f);
+  out.write("report.json", pipeline::form_report(f).dump(2) + "\n");
   out.commit();
-  log("wrote " + a.out + "/{form_diagram.json, field.svg, form.svg, report.json}");
+  ro.log("wrote " + a.out + "/{form_diagram.json, field.svg, form.svg, report.json}");
   return kExitOk;
 }
 

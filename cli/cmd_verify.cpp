@@ -1,21 +1,11 @@
 // masonry verify SCENE.json --out DIR [--load none|point[:BLOCK]|tilt]: rigid-block equilibrium (LP).
-#include <fstream>
-#include <iostream>
-#include <nlohmann/json.hpp>
-#include <sstream>
-
-#include "commands.h"
-#include "common.h"
-#include "masonry/generator/errors.h"
-#include "masonry/generator/output.h"
-#include "masonry/generator/scene.h"
-#include "masonry/sim/assembly_scene.h"
-#include "masonry/verify/rbe_svg.h"
+#include "cli/commands.h"
+#include "pipeline/outputs.h"
+#include "pipeline/report.h"
+#include "verify/rbe_svg.h"
 
 namespace masonry::cli {
 namespace {
-
-using Json = nlohmann::ordered_json;
 
 struct VerifyArgs {
   std::string scene, out, load = "none";
@@ -25,8 +15,9 @@ struct VerifyArgs {
 };
 
 int run_verify(const VerifyArgs& a) {
-  const sim::AssemblyScene sc = load_assembly_scene(
-      a.scene, a.sets, "/assembly: missing; verifying a fitted target needs its blocks (not available yet)");
+  const pipeline::RunOptions ro{a.quiet, "verify"};
+  const sim::AssemblyScene sc = pipeline::load_assembly_scene(
+      a.scene, a.sets, "/assembly: missing; `verify` runs validation assemblies (generated blocks: not yet)", ro);
   verify::LoadPattern pattern = verify::LoadPattern::None;
   int block = sc.load_block;
   if (a.load == "tilt") {
@@ -40,61 +31,20 @@ int run_verify(const VerifyArgs& a) {
         throw InvalidInput("--load " + a.load + ": expected point:BLOCK");
       }
     }
-    if (block >= static_cast<int>(sc.assembly.blocks.size()))
-      throw InvalidInput("--load " + a.load + ": block out of range");
+    if (block >= static_cast<int>(sc.assembly.blocks.size())) throw InvalidInput("--load " + a.load + ": block out of range");
   } else if (a.load != "none") {
     throw InvalidInput("--load " + a.load + ": expected none, point[:BLOCK] or tilt");
   }
-  std::vector<verify::Interface> ifs;
-  verify::RbeResult r;
   verify::RbeOptions o;
   o.pyramid_sides = a.sides;
-  try {
-    ifs = verify::find_interfaces(sc.assembly);
-    r = verify::solve_rbe(sc.assembly, ifs, pattern, block, o);
-  } catch (const std::invalid_argument& e) {
-    throw InvalidInput(a.scene + ": " + e.what());
-  }
-  Json j;
-  j["scene"] = sc.name;
-  j["command"] = "verify";
-  j["assembly"] = sc.kind;
-  j["blocks"] = sc.assembly.blocks.size();
-  j["interfaces"] = ifs.size();
-  j["load"] = a.load;
-  j["status"] = r.status;
-  j["static_equilibrium"] = r.feasible;
-  j["static_load_factor"] = pattern == verify::LoadPattern::None ? Json(nullptr) : Json(r.load_factor);
-  j["tension_needed"] = r.tension_needed;
-  j["hinges"] = r.hinges;
-  j["sliding"] = r.sliding;
-  j["friction"] = sc.assembly.friction;
-  j["pyramid_sides"] = a.sides;
-  j["variables"] = r.variables;
-  j["constraints"] = r.constraints;
-  j["total_weight_N"] = r.total_weight_N;
-  j["time_verify_s"] = r.solve_s;
-  Json per = Json::array();
-  for (size_t i = 0; i < ifs.size(); ++i) {
-    const auto& F = r.forces[i];
-    per.push_back({{"a", ifs[i].a},
-                   {"b", ifs[i].b},
-                   {"area", ifs[i].area},
-                   {"normal_N", F.normal_N},
-                   {"resultant_N", {F.resultant.x(), F.resultant.y(), F.resultant.z()}},
-                   {"centre_of_pressure", {F.centre_of_pressure.x(), F.centre_of_pressure.y(), F.centre_of_pressure.z()}},
-                   {"eccentricity", F.eccentricity},
-                   {"hinge", F.hinge},
-                   {"sliding", F.sliding}});
-  }
-  j["interface_forces"] = per;
-  if (!a.quiet)
-    std::cerr << "[masonry verify] " << sc.kind << ": " << ifs.size() << " interfaces, " << r.status
-              << (pattern != verify::LoadPattern::None ? ", load factor " + std::to_string(r.load_factor) : "")
-              << ", " << r.solve_s * 1e3 << " ms\n";
+  const pipeline::VerifyStage v = pipeline::run_verify(sc, pattern, block, o);
+  const auto& r = v.result;
+  ro.log(sc.kind + ": " + std::to_string(v.interfaces.size()) + " interfaces, " + r.status +
+         (pattern != verify::LoadPattern::None ? ", load factor " + std::to_string(r.load_factor) : "") + ", " +
+         std::to_string(r.solve_s * 1e3) + " ms");
   gen::AtomicOutputDir out(a.out);
-  out.write("report.json", j.dump(2) + "\n");
-  out.write("equilibrium.svg", verify::rbe_svg(sc.assembly, ifs, r, sc.name));
+  out.write("report.json", pipeline::verify_report(sc, v, a.load).dump(2) + "\n");
+  out.write("equilibrium.svg", verify::rbe_svg(sc.assembly, v.interfaces, r, sc.name));
   out.commit();
   return a.fail && !r.feasible ? kExitCollapsed : kExitOk;
 }

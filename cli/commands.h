@@ -2,6 +2,8 @@
 #include <CLI/CLI.hpp>
 #include <functional>
 
+#include "generator/core/errors.h"
+
 namespace masonry::cli {
 
 /// Registers `masonry fit` on the app; returns the subcommand.
@@ -17,7 +19,7 @@ CLI::App* add_verify_command(CLI::App& app, int& exit_code);
 /// Registers `masonry simulate`.
 CLI::App* add_simulate_command(CLI::App& app, int& exit_code);
 
-/// Runs a command body and maps exceptions to the documented exit codes (one-line message).
+/// Runs a command body and maps exceptions (InvalidInput 3, IoError 4, SolverError 5, other 1) to the documented exit codes (one-line message).
 int guarded(const std::function<int()>& body);
 
 }  // namespace masonry::cli

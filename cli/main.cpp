@@ -2,8 +2,8 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
-#include "commands.h"
-#include "masonry/generator/errors.h"
+#include "cli/commands.h"
+#include "generator/core/errors.h"
 
 #ifndef MASONRY_VERSION
 #define MASONRY_VERSION "0.0.0"

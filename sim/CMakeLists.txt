@@ -1,5 +1,7 @@
-add_library(masonry_sim src/world.cpp src/assemblies.cpp src/protocols.cpp src/recording_io.cpp src/assembly_scene.cpp src/generated_assembly.cpp)
+# Bullet (double precision) lives here and only here. Links generator/core, never the generator's
+# solvers: shells arrive as gen::ShellBlocks (plain data).
+add_library(masonry_sim world.cpp assemblies.cpp protocols.cpp recording_io.cpp assembly_scene.cpp
+                        generated_assembly.cpp shell_physics.cpp)
 add_library(masonry::sim ALIAS masonry_sim)
-target_include_directories(masonry_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(masonry_sim PUBLIC Eigen3::Eigen masonry::generator PRIVATE PkgConfig::BULLET TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json stb)
+target_link_libraries(masonry_sim PUBLIC masonry::core PRIVATE PkgConfig::BULLET TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json stb)
 masonry_set_warnings(masonry_sim)

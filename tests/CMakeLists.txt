@@ -19,15 +19,16 @@ target_link_libraries(generator_tests PRIVATE masonry::generator nlohmann_json::
 masonry_set_warnings(generator_tests)
 gtest_discover_tests(generator_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(sim_tests sim/world_test.cpp sim/protocols_test.cpp)
-target_link_libraries(sim_tests PRIVATE masonry::sim GTest::gtest_main)
+add_executable(sim_tests sim/world_test.cpp sim/protocols_test.cpp sim/shell_physics_test.cpp)
+# masonry::generator only to build shells for the shell-physics tests; sim itself links core only
+target_link_libraries(sim_tests PRIVATE masonry::sim masonry::generator GTest::gtest_main)
 masonry_set_warnings(sim_tests)
 gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(cli_tests cli/cli_test.cpp)
 target_include_directories(cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(cli_tests PRIVATE ${MASONRY_TEST_DEFS} MASONRY_BINARY="$<TARGET_FILE:masonry>")
-target_link_libraries(cli_tests PRIVATE masonry::generator nlohmann_json::nlohmann_json stb GTest::gtest_main)
+target_link_libraries(cli_tests PRIVATE masonry::pipeline nlohmann_json::nlohmann_json stb GTest::gtest_main)
 add_dependencies(cli_tests masonry)
 masonry_set_warnings(cli_tests)
 gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)

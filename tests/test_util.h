@@ -5,7 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "masonry/generator/form_diagram.h"
+#include "generator/tna/form_diagram.h"
 
 namespace masonry::test {
 

@@ -1,5 +1,5 @@
-add_library(masonry_verify src/rbe.cpp src/rbe_svg.cpp)
+# The rigid-block equilibrium LP (CLP). Links generator/core only.
+add_library(masonry_verify rbe.cpp rbe_svg.cpp)
 add_library(masonry::verify ALIAS masonry_verify)
-target_include_directories(masonry_verify PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(masonry_verify PUBLIC Eigen3::Eigen masonry::generator PRIVATE PkgConfig::CLP)
+target_link_libraries(masonry_verify PUBLIC masonry::core PRIVATE PkgConfig::CLP)
 masonry_set_warnings(masonry_verify)

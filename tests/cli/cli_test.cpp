@@ -10,7 +10,7 @@
 
 #include <stb/stb_image_write.h>
 
-#include "masonry/generator/errors.h"
+#include "generator/core/errors.h"
 #include "test_util.h"
 
 namespace fs = std::filesystem;

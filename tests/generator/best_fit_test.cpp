@@ -3,10 +3,11 @@
 
 #include <random>
 
-#include "masonry/generator/best_fit.h"
-#include "masonry/generator/loads.h"
-#include "masonry/generator/metrics.h"
+#include "generator/tna/best_fit.h"
+#include "generator/tna/loads.h"
+#include "generator/tna/metrics.h"
 #include "test_util.h"
+#include "generator/io/targets.h"
 
 namespace masonry::gen {
 namespace {
@@ -55,7 +56,7 @@ TEST(BestFit, ProjectedParaboloidIsExact) {
   const ThrustNetwork net = fit_thrust_network(f, t, *H, o);
   const double diag = bounding_box_diagonal(net.form, net.z);
   const Eigen::VectorXd h = H->heights(net.form);
-  EXPECT_EQ(net.status, "converged");
+  EXPECT_EQ(net.status, FitStatus::Converged) << to_string(net.status);
   EXPECT_LT((net.z - h).cwiseAbs().maxCoeff() / diag, 1e-9);
   EXPECT_LT(max_relative_residual(net.form, net.z, net.w, net.loads, t), 1e-10);
   // c = ρ/(4w) -> w = ρ/(4c) = ρ with c = 0.25
@@ -124,8 +125,8 @@ TEST_P(Converges, SelfSupportingAndClose) {
   o.loads = std::string(c.loads) == "surface" ? LoadModel::Surface : LoadModel::Projected;
   o.max_iterations = 3000;
   const ThrustNetwork net = fit_thrust_network(f, t, *H, o);
-  EXPECT_TRUE(net.self_supporting) << net.status;
-  EXPECT_NE(net.status, "not_reachable_in_compression");
+  EXPECT_TRUE(net.self_supporting) << to_string(net.status);
+  EXPECT_NE(net.status, FitStatus::NotReachableInCompression);
   EXPECT_LT(net.final_energy, 0.05 * net.initial_energy) << "best fit must improve on the scaled initial network";
   const double diag = bounding_box_diagonal(net.form, net.z);
   EXPECT_LT((net.z - H->heights(net.form)).cwiseAbs().maxCoeff() / diag, 0.02);

@@ -16,14 +16,15 @@
 #include <array>
 #include <map>
 
-#include "masonry/generator/export.h"
+#include "generator/io/export.h"
+#include "generator/io/targets.h"
 
 using namespace masonry::gen;
 namespace fs = std::filesystem;
 
 namespace {
 
-Tessellation small_model() {
+ShellBlocks small_model() {
   auto S = make_expression_field("1.2 - 0.35*(x^2 + y^2)");
   TessellationOptions o;
   o.count = 60;
@@ -33,8 +34,8 @@ Tessellation small_model() {
   return tessellate(d, *S, {SupportSpec{SupportSpec::Kind::BoundaryAll, {}}}, o, "export test");
 }
 
-const Tessellation& model() {
-  static const Tessellation t = small_model();
+const ShellBlocks& model() {
+  static const ShellBlocks t = small_model();
   return t;
 }
 
@@ -44,20 +45,23 @@ fs::path temp(const std::string& name, const std::string& bytes) {
   return p;
 }
 
+// Static bodies exported beside the blocks (the physics builds abutments; any block will do here).
+const std::vector<Block> kSupports = {box_block({-2, -2, -0.2}, {2, -1.9, 0.1}), box_block({-2, 1.9, -0.2}, {2, 2, 0.1})};
+
 }  // namespace
 
 TEST(Export, GlbReloadsWithTheSameNodesExtrasAndGeometry) {
-  const Tessellation& t = model();
+  const ShellBlocks& t = model();
   ExportOptions eo;
   eo.density_kg_m3 = 2200;
-  const std::string glb = blocks_glb(t, eo);
+  const std::string glb = blocks_glb(t, kSupports, eo);
   tinygltf::TinyGLTF loader;
   tinygltf::Model m;
   std::string err, warn;
   ASSERT_TRUE(loader.LoadBinaryFromMemory(&m, &err, &warn, reinterpret_cast<const unsigned char*>(glb.data()),
                                           unsigned(glb.size())))
       << err;
-  ASSERT_EQ(m.nodes.size(), t.solids.size() + t.supports.size());
+  ASSERT_EQ(m.nodes.size(), t.solids.size() + kSupports.size());
   EXPECT_TRUE(m.extensionsRequired.empty());
   EXPECT_EQ(m.extensionsUsed.size(), 2u);
   for (size_t b = 0; b < t.solids.size(); ++b) {
@@ -91,7 +95,7 @@ TEST(Export, GlbReloadsWithTheSameNodesExtrasAndGeometry) {
 }
 
 TEST(Export, StlFilesReloadWatertightInMillimetres) {
-  const Tessellation& t = model();
+  const ShellBlocks& t = model();
   for (size_t b = 0; b < t.solids.size(); b += 7) {
     const fs::path p = temp("b.stl", block_stl(t.solids[b], 0.1, "B"));
     Assimp::Importer imp;
@@ -124,7 +128,7 @@ TEST(Export, StlFilesReloadWatertightInMillimetres) {
 }
 
 TEST(Export, ThreeMfKitLoadsInAssimpWithEveryPart) {
-  const Tessellation& t = model();
+  const ShellBlocks& t = model();
   const fs::path p = temp("kit.3mf", kit_3mf(t, ExportOptions{}));
   Assimp::Importer imp;
   const aiScene* s = imp.ReadFile(p.string(), 0);
@@ -138,15 +142,15 @@ TEST(Export, ThreeMfKitLoadsInAssimpWithEveryPart) {
 }
 
 TEST(Export, OutputsAreByteIdenticalAcrossRuns) {
-  const Tessellation a = small_model(), b = small_model();
+  const ShellBlocks a = small_model(), b = small_model();
   const ExportOptions eo;
-  EXPECT_EQ(blocks_glb(a, eo), blocks_glb(b, eo));
+  EXPECT_EQ(blocks_glb(a, kSupports, eo), blocks_glb(b, kSupports, eo));
   EXPECT_EQ(kit_3mf(a, eo), kit_3mf(b, eo));
   EXPECT_EQ(parts_manifest_json(a, eo), parts_manifest_json(b, eo));
   EXPECT_EQ(parts_manifest_csv(a, eo), parts_manifest_csv(b, eo));
-  EXPECT_EQ(blocks_obj(a), blocks_obj(b));
+  EXPECT_EQ(blocks_obj(a, kSupports), blocks_obj(b, kSupports));
   EXPECT_EQ(block_stl(a.solids[3], 1.0, "B0003"), block_stl(b.solids[3], 1.0, "B0003"));
-  EXPECT_EQ(blocks_render_png(a, 320, 240), blocks_render_png(b, 320, 240));
+  EXPECT_EQ(blocks_render_png(a, kSupports, 320, 240), blocks_render_png(b, kSupports, 320, 240));
   Domain d{{{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}, {}};
   EXPECT_EQ(blocks_plan_svg(d, a), blocks_plan_svg(d, b));
 }

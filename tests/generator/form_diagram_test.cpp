@@ -1,9 +1,9 @@
 // Γ topology (paper §3, Fig. 2): E_U, open-edge chains, Γ* connectivity and orientation.
 #include <gtest/gtest.h>
 
-#include "masonry/generator/errors.h"
-#include "masonry/generator/form_diagram.h"
-#include "masonry/generator/reciprocal.h"
+#include "generator/core/errors.h"
+#include "generator/tna/form_diagram.h"
+#include "generator/tna/reciprocal.h"
 #include "test_util.h"
 
 namespace masonry::gen {

@@ -12,10 +12,11 @@
 #include <map>
 #include <set>
 
-#include "masonry/generator/errors.h"
-#include "masonry/generator/form_generate.h"
-#include "masonry/generator/scene.h"
+#include "generator/core/errors.h"
+#include "generator/form/form_generate.h"
+#include "generator/io/scene.h"
 #include "test_util.h"
+#include "generator/io/targets.h"
 
 using namespace masonry::gen;
 

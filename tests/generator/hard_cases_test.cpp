@@ -10,11 +10,12 @@
 #include <random>
 #include <set>
 
-#include "masonry/generator/best_fit.h"
-#include "masonry/generator/errors.h"
-#include "masonry/generator/form_generate.h"
-#include "masonry/generator/metrics.h"
+#include "generator/tna/best_fit.h"
+#include "generator/core/errors.h"
+#include "generator/form/form_generate.h"
+#include "generator/tna/metrics.h"
 #include "test_util.h"
+#include "generator/io/targets.h"
 
 using namespace masonry::gen;
 using masonry::InvalidInput;
@@ -62,7 +63,7 @@ TEST(HardCases, NearlyFlatVaultForcesGrowAsOneOverTheRise) {
     std::snprintf(expr, sizeof expr, "%.17g*(1 - 0.25*(x^2 + y^2))", h);
     const Fit f = fit_on_grid(square(), expr, {{SupportSpec::Kind::BoundaryOuter, {}}}, 16, o);
     expect_finite(f.net, expr);
-    EXPECT_EQ(f.net.status, "converged") << expr;
+    EXPECT_EQ(f.net.status, FitStatus::Converged) << expr << ": " << to_string(f.net.status);
     EXPECT_LT(max_relative_residual(f.net.form, f.net.z, f.net.w, f.net.loads, f.topo), 1e-10) << expr;
     EXPECT_NEAR(f.net.w.mean() * h / o.rho_N_per_m2, 1.0, 1e-6) << expr;
   }
@@ -76,7 +77,7 @@ TEST(HardCases, ScaleInvarianceFrom1eMinus3To1e3) {
   o.max_iterations = 200;
   struct R {
     double err, height, w;
-    std::string status;
+    FitStatus status;
   };
   auto run = [&](double s) {
     char expr[160];
@@ -91,7 +92,7 @@ TEST(HardCases, ScaleInvarianceFrom1eMinus3To1e3) {
   const R one = run(1.0);
   for (double s : {1e-3, 1e3}) {
     const R r = run(s);
-    EXPECT_EQ(r.status, one.status) << s;
+    EXPECT_EQ(r.status, one.status) << s << ": " << to_string(r.status) << " vs " << to_string(one.status);
     EXPECT_LT(r.err, 1e-9) << s;
     EXPECT_NEAR(r.height, one.height, 1e-6 + 1e-3 * one.height) << s;
     EXPECT_NEAR(r.w / (s * one.w), 1.0, 1e-3) << s;
@@ -130,7 +131,7 @@ TEST(HardCases, SaddleOnTwoEdgesIsCarriedByArchesAlone) {
   const std::vector<SupportSpec> sup = {{SupportSpec::Kind::Polyline, {{-1, -1}, {1, -1}}}, {SupportSpec::Kind::Polyline, {{-1, 1}, {1, 1}}}};
   const Fit f = fit_on_grid(square(), "0.5 + 0.3*(x^2 - y^2)", sup, 12, o);
   expect_finite(f.net, "saddle");
-  ASSERT_TRUE(kStatuses.count(f.net.status)) << f.net.status;
+  ASSERT_TRUE(kStatuses.count(to_string(f.net.status))) << to_string(f.net.status);
   EXPECT_TRUE(f.net.self_supporting);
   const auto H = make_expression_field("0.5 + 0.3*(x^2 - y^2)");
   const double diag = bounding_box_diagonal(f.net.form, f.net.z);
@@ -142,7 +143,7 @@ TEST(HardCases, SaddleOnTwoEdgesIsCarriedByArchesAlone) {
     (std::abs(d.x()) > std::abs(d.y()) ? wx : wy) = std::max(std::abs(d.x()) > std::abs(d.y()) ? wx : wy, f.net.w[Eigen::Index(e)]);
   }
   std::printf("saddle on two edges: status %s, height error %.2e of the diagonal, max w along x / along y = %.2e\n",
-              f.net.status.c_str(), herr, wx / wy);
+              to_string(f.net.status), herr, wx / wy);
   EXPECT_LT(herr, 5e-3);
   EXPECT_LT(wx / wy, 0.05);
 }
@@ -157,11 +158,11 @@ TEST(HardCases, CantileverIsReportedNotSelfSupporting) {
   try {
     const Fit f = fit_on_grid(square(), "0.4 - 0.1*x", sup, 10, o);
     expect_finite(f.net, "cantilever");
-    ASSERT_TRUE(kStatuses.count(f.net.status)) << f.net.status;
-    std::printf("cantilever: status %s, self-supporting %d\n", f.net.status.c_str(), int(f.net.self_supporting));
+    ASSERT_TRUE(kStatuses.count(to_string(f.net.status))) << to_string(f.net.status);
+    std::printf("cantilever: status %s, self-supporting %d\n", to_string(f.net.status), int(f.net.self_supporting));
     const auto H = make_expression_field("0.4 - 0.1*x");
     const double diag = bounding_box_diagonal(f.net.form, f.net.z);
-    EXPECT_FALSE(f.net.status == "converged" && f.net.self_supporting &&
+    EXPECT_FALSE(f.net.status == FitStatus::Converged && f.net.self_supporting &&
                  (f.net.z - H->heights(f.net.form)).cwiseAbs().maxCoeff() / diag < 1e-2)
         << "a cantilever cannot be fitted closely in compression";
   } catch (const InvalidInput& e) {  // documented alternative: rejected as unsupportable

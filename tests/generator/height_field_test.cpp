@@ -1,7 +1,8 @@
 #include <gtest/gtest.h>
 
-#include "masonry/generator/errors.h"
-#include "masonry/generator/height_field.h"
+#include "generator/core/errors.h"
+#include "generator/core/height_field.h"
+#include "generator/io/targets.h"
 
 namespace masonry::gen {
 namespace {

@@ -4,7 +4,7 @@
 
 #include <sstream>
 
-#include "masonry/generator/reciprocal.h"
+#include "generator/tna/reciprocal.h"
 #include "test_util.h"
 
 namespace masonry::gen {

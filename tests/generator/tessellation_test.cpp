@@ -9,11 +9,12 @@
 #include <map>
 #include <set>
 
-#include "masonry/generator/errors.h"
-#include "masonry/generator/metrics.h"
-#include "masonry/generator/scene.h"
-#include "masonry/generator/tessellation.h"
+#include "generator/core/errors.h"
+#include "generator/tna/metrics.h"
+#include "generator/io/scene.h"
+#include "generator/blocks/tessellation.h"
 #include "test_util.h"
+#include "generator/io/targets.h"
 
 using namespace masonry::gen;
 
@@ -68,13 +69,13 @@ TEST(Stagger, RegularGridBecomesRunningBond) {
   EXPECT_EQ(int(r.faces.size()), n * m - int(r.removed.size()));
 }
 
-TEST(Tessellation, DomeBlocksAreValidSolidsThatFillTheShell) {
+TEST(ShellBlocks, DomeBlocksAreValidSolidsThatFillTheShell) {
   auto S = make_expression_field("1.2 - 0.35*(x^2 + y^2)");
   TessellationOptions o;
   o.count = 120;
   o.thickness = 0.06;
   o.domain_vertices = 6000;
-  const Tessellation t = tessellate(square(), *S, {SupportSpec{SupportSpec::Kind::BoundaryAll, {}}}, o, "dome");
+  const ShellBlocks t = tessellate(square(), *S, {SupportSpec{SupportSpec::Kind::BoundaryAll, {}}}, o, "dome");
   const auto& m = t.metrics;
   std::printf("blocks %d (hexagons %d), quads %d/%d, removed %d, conflicts %d kept %d, non-convex %d, volume %.5f vs "
               "shell %.5f, chain %d (quads %d), %.3f s\n",
@@ -104,10 +105,9 @@ TEST(Tessellation, DomeBlocksAreValidSolidsThatFillTheShell) {
     for (double a : inf.interface_area) EXPECT_GT(a, 0);
   }
   EXPECT_GT(supported, 10);
-  EXPECT_FALSE(t.supports.empty());
 }
 
-TEST(Tessellation, StaggeringBreaksSlidingChainsAtOpenEdges) {
+TEST(ShellBlocks, StaggeringBreaksSlidingChainsAtOpenEdges) {
   // Barrel: supported along y = ±1, open at x = ±1.5; courses follow the open edges.
   Domain d{{{-1.5, -1}, {1.5, -1}, {1.5, 1}, {-1.5, 1}}, {}};
   auto S = make_expression_field("0.8*(1 - y^2) + 0.05");
@@ -117,7 +117,7 @@ TEST(Tessellation, StaggeringBreaksSlidingChainsAtOpenEdges) {
   o.count = 150;
   o.thickness = 0.06;
   o.domain_vertices = 5000;
-  const Tessellation t = tessellate(d, *S, sup, o, "barrel");
+  const ShellBlocks t = tessellate(d, *S, sup, o, "barrel");
   const auto& m = t.metrics;
   std::printf("barrel: %d blocks, %d hexagons, sliding chain %d blocks (quad mesh: %d), conflicts %d\n", m.blocks, m.hexagons,
               m.max_sliding_chain, m.max_sliding_chain_quads, m.coloring_conflicts);
@@ -129,7 +129,7 @@ TEST(Tessellation, StaggeringBreaksSlidingChainsAtOpenEdges) {
   EXPECT_NEAR(double(m.blocks), 150.0, 0.25 * 150);
 }
 
-TEST(Tessellation, BadInputIsRejected) {
+TEST(ShellBlocks, BadInputIsRejected) {
   auto S = make_expression_field("1 - 0.3*(x^2 + y^2)");
   const std::vector<SupportSpec> sup = {{SupportSpec::Kind::BoundaryAll, {}}};
   TessellationOptions o;
@@ -155,7 +155,7 @@ TEST(Tessellation, BadInputIsRejected) {
 }
 
 
-TEST(Tessellation, EveryBundledTargetSceneGivesValidNonOverlappingBlocks) {
+TEST(ShellBlocks, EveryBundledTargetSceneGivesValidNonOverlappingBlocks) {
   for (const char* name : {"default.json", "paraboloid.json", "dome.json", "fig6_heuristics.json"}) {
     Scene sc = load_scene(masonry::test::scene_path(name), {"form_diagram={\"generate\":{\"vertices\":300}}", "fit.max_iterations=300"});
     PreparedForm pf = build_form_diagram(sc);
@@ -164,7 +164,7 @@ TEST(Tessellation, EveryBundledTargetSceneGivesValidNonOverlappingBlocks) {
     TessellationOptions o = sc.blocks;
     o.count = 120;
     o.domain_vertices = 4000;
-    const Tessellation t = tessellate(sc.domain, *S, sc.supports, o, name);
+    const ShellBlocks t = tessellate(sc.domain, *S, sc.supports, o, name);
     EXPECT_EQ(t.metrics.invalid_solids, 0) << name;
     for (size_t b = 0; b < t.solids.size(); ++b) EXPECT_TRUE(t.checks[b].ok() && t.info[b].mass.volume > 0) << name << " block " << b;
     EXPECT_NEAR(t.metrics.volume_sum / t.metrics.shell_volume, 1.0, 0.01) << name;
@@ -175,16 +175,6 @@ TEST(Tessellation, EveryBundledTargetSceneGivesValidNonOverlappingBlocks) {
         ++pairs;
       }
     EXPECT_GT(pairs, 10) << name;
-    // Collision pieces (a physics engine's convex shapes) stay inside the block's joint planes:
-    // every piece's vertices are vertices of the block.
-    for (size_t b = 0; b < t.solids.size(); ++b)
-      for (const auto& piece : t.pieces[b])
-        for (Eigen::Index v = 0; v < piece.vertices.rows(); ++v) {
-          double dmin = INFINITY;
-          for (Eigen::Index w = 0; w < t.solids[b].vertices.rows(); ++w)
-            dmin = std::min(dmin, (piece.vertices.row(v) - t.solids[b].vertices.row(w)).norm());
-          ASSERT_EQ(dmin, 0.0) << name << " block " << b;
-        }
     std::printf("%-22s %d blocks, %d hexagons, volume ratio %.4f, chain %d (quads %d)\n", name, t.metrics.blocks,
                 t.metrics.hexagons, t.metrics.volume_sum / t.metrics.shell_volume, t.metrics.max_sliding_chain,
                 t.metrics.max_sliding_chain_quads);

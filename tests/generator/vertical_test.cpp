@@ -3,10 +3,10 @@
 
 #include <sstream>
 
-#include "masonry/generator/best_fit.h"
-#include "masonry/generator/loads.h"
-#include "masonry/generator/metrics.h"
-#include "masonry/generator/vertical.h"
+#include "generator/tna/best_fit.h"
+#include "generator/tna/loads.h"
+#include "generator/tna/metrics.h"
+#include "generator/tna/vertical.h"
 #include "test_util.h"
 
 namespace masonry::gen {

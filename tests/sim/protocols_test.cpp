@@ -9,8 +9,8 @@
 
 #include <cmath>
 
-#include "masonry/generator/blocks.h"
-#include "masonry/sim/protocols.h"
+#include "generator/core/block.h"
+#include "sim/protocols.h"
 
 namespace masonry::sim {
 namespace {

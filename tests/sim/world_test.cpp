@@ -2,7 +2,7 @@
 // determinism.
 #include <gtest/gtest.h>
 
-#include "masonry/sim/world.h"
+#include "sim/world.h"
 
 namespace masonry::sim {
 namespace {

@@ -5,8 +5,8 @@
 
 #include <cmath>
 
-#include "masonry/sim/assemblies.h"
-#include "masonry/verify/rbe.h"
+#include "sim/assemblies.h"
+#include "verify/rbe.h"
 
 namespace masonry::verify {
 namespace {

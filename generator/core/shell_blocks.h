@@ -1,0 +1,82 @@
+#pragma once
+// The result of the block stage (paper §6) as plain data: the staggered pattern on S and its
+// solid blocks, with each block's vertex layout and face roles stated explicitly, so that the
+// physics (sim/: abutments, formwork, collision pieces) and the static verifier (verify/) read
+// them without CGAL, CHOLMOD or assimp and without a vertex-order contract.
+#include <Eigen/Core>
+#include <array>
+#include <map>
+#include <vector>
+
+#include "generator/core/block.h"
+
+namespace masonry::gen {
+
+struct BlockInfo {
+  int id = 0;
+  int course = 0;                  ///< breadth-first layer from the open edges (else the supports)
+  bool supported = false;          ///< touches a support
+  bool convex = true;              ///< within convex_tolerance
+  double concavity = 0.0;          ///< max depth of a vertex outside the block's own face planes / diameter
+  MassProperties mass;             ///< per unit density (volume [m³], centroid, inertia [m⁵])
+  std::vector<int> neighbours;     ///< blocks sharing an interface, ascending
+  std::vector<double> interface_area;  ///< [m²], per neighbour
+  std::vector<int> polygon;        ///< pattern vertices (plan, counter-clockwise)
+};
+
+struct SolidCheck {
+  bool closed = false, manifold = false, outward = false, self_intersection_free = false;
+  bool ok() const { return closed && manifold && outward && self_intersection_free; }
+};
+
+struct TessellationMetrics {
+  int quads = 0, quad_mesh_faces = 0;  ///< faces of Q, of which quads
+  int blocks = 0, hexagons = 0;
+  std::map<int, int> block_degree_histogram;
+  int removed_edges = 0;
+  int short_edges_collapsed = 0;  ///< edges of Q below 0.15 d merged before staggering
+  int coloring_conflicts = 0;   ///< G edges joining two nodes of the same colour (odd cycles)
+  int conflicts_kept = 0;       ///< removals skipped (boundary edge, or a face would not stay simple)
+  int max_sliding_chain = 0;    ///< longest straight head-joint chain from an open edge, in blocks
+  int chain_breaks = 0;         ///< blocks merged to break chains the 2-colouring left
+  int nonconvex_split = 0;      ///< blocks not convex in plan, split into convex pieces
+  int max_sliding_chain_quads = 0;  ///< the same on Q before staggering (for comparison)
+  int non_convex_blocks = 0;
+  int invalid_solids = 0;
+  double volume_sum = 0.0, shell_volume = 0.0;  ///< Σ block volumes; area(S) × t
+  double min_radius_of_curvature = 0.0;
+  double time_quad_mesh_s = 0.0, time_pattern_s = 0.0, time_solids_s = 0.0, time_total_s = 0.0;
+};
+
+/// Vertex layout and face roles of one shell block with k corners (pattern polygon of k
+/// vertices, counter-clockwise in plan): rows 0..k-1 are the extrados corners (S + t/2 n),
+/// rows k..2k-1 the intrados corners (S - t/2 n) of the same pattern vertices, and, when the
+/// block is star-shaped from its centre, rows 2k and 2k+1 the extrados and intrados centres.
+/// Face indices refer to Block::faces (triangles).
+struct ShellBlockLayout {
+  int corners = 0;                 ///< k
+  int extrados_centre = -1;        ///< row of the extrados centre (-1: not star-shaped)
+  int intrados_centre = -1;        ///< row of the intrados centre (-1: not star-shaped)
+  std::vector<int> extrados_faces; ///< top surface (fan about the centre, or plan ear clipping)
+  std::vector<int> intrados_faces; ///< bottom surface
+  std::vector<int> side_faces;     ///< joints: 2 triangles per pattern edge, edge i first
+  int extrados_corner(int i) const { return i; }
+  int intrados_corner(int i) const { return corners + i; }
+};
+
+struct ShellBlocks {
+  Eigen::MatrixX3d points;               ///< pattern vertices on S (#P x 3)
+  Eigen::MatrixX3d normals;              ///< unit vertex normals of S (#P x 3)
+  std::vector<char> point_supported;     ///< #P
+  std::vector<std::vector<int>> quads;   ///< Q's faces (for pictures)
+  std::vector<std::array<int, 2>> removed;  ///< removed edges of Q
+  std::vector<Block> solids;             ///< #B closed triangle meshes, outward
+  std::vector<BlockInfo> info;           ///< #B
+  std::vector<SolidCheck> checks;        ///< #B
+  std::vector<std::vector<int>> open_edge_points;  ///< open-boundary chains (pattern vertex ids)
+  std::vector<ShellBlockLayout> layout;  ///< #B: vertex rows and face roles of each solid
+  double thickness = 0.0;                 ///< shell thickness t [m] (solids span ± t/2 along the normals)
+  TessellationMetrics metrics;
+};
+
+}  // namespace masonry::gen

@@ -1,0 +1,24 @@
+#pragma once
+// Loaders of user targets (scene key `target`): a muparser expression, a mesh file read with assimp.
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+
+#include "generator/core/height_field.h"
+
+namespace masonry::gen {
+
+/// muparser expression in the variables x and y (e.g. "1 - 0.25*(x^2+y^2)").
+/// \throws InvalidInput when the expression does not parse or uses other variables.
+std::shared_ptr<HeightField> make_expression_field(const std::string& expression);
+
+/// A triangle mesh read with assimp (any format it reads), polygons triangulated, coincident
+/// vertices welded (closer than 1e-7 of the bounding-box diagonal), degenerate triangles dropped. \throws IoError (missing file), InvalidInput
+/// (unreadable) naming `where`.
+struct LoadedMesh {
+  Eigen::MatrixX3d V;
+  Eigen::MatrixX3i F;
+};
+LoadedMesh load_mesh(const std::string& path, const std::string& where);
+
+}  // namespace masonry::gen

@@ -1,0 +1,81 @@
+#include "pipeline/outputs.h"
+
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include "generator/core/errors.h"
+#include "generator/io/export.h"
+#include "generator/io/form_svg.h"
+#include "pipeline/report.h"
+#include "sim/recording_io.h"
+
+namespace masonry::pipeline {
+
+std::set<std::string> parse_formats(const std::string& list) {
+  std::set<std::string> formats;
+  std::stringstream ss(list);
+  for (std::string f; std::getline(ss, f, ',');) {
+    if (f != "stl" && f != "3mf" && f != "glb" && f != "obj")
+      throw InvalidInput("--formats: unknown format \"" + f + "\" (stl, 3mf, glb, obj)");
+    formats.insert(f);
+  }
+  return formats;
+}
+
+void write_fit_outputs(gen::AtomicOutputDir& out, const FitStage& fit, bool diagrams) {
+  if (fit.net.z.allFinite()) out.write("thrust.obj", gen::thrust_obj(fit.final_form, fit.net));
+  if (diagrams) out.write("diagrams.json", gen::diagrams_json(fit.final_form, fit.pf.topo, fit.net));
+  out.write("form.svg", gen::form_svg(fit.final_form, fit.pf.topo, fit.net));
+  out.write("force.svg", gen::force_svg(fit.final_form, fit.pf.topo, fit.net));
+}
+
+void write_form_outputs(gen::AtomicOutputDir& out, const FormStage& f) {
+  const gen::GeneratedForm& g = *f.pf.generated;
+  out.write("form_diagram.json", gen::form_diagram_json(f.pf.form, f.heights));
+  out.write("field.svg", gen::field_svg(f.scene.domain, g));
+  out.write("form.svg", gen::form_plan_svg(f.scene.domain, f.pf.form, g.remesh.streamlines));
+}
+
+void write_block_outputs(gen::AtomicOutputDir& out, const gen::Scene& sc, const BlocksStage& b,
+                         const std::set<std::string>& formats) {
+  const auto& t = b.shell;
+  const auto& eo = b.export_options;
+  out.write("pattern.svg", gen::blocks_plan_svg(sc.domain, t));
+  out.write("render.png", gen::blocks_render_png(t, b.abutments));
+  out.write("parts.json", gen::parts_manifest_json(t, eo));
+  out.write("parts.csv", gen::parts_manifest_csv(t, eo));
+  if (formats.count("stl"))
+    for (size_t k = 0; k < t.solids.size(); ++k) {
+      char name[32];
+      std::snprintf(name, sizeof name, "stl/B%04d.stl", int(k));
+      out.write(name, gen::block_stl(t.solids[k], eo.print_scale, name + 4));
+    }
+  if (formats.count("3mf")) out.write("kit.3mf", gen::kit_3mf(t, eo));
+  if (formats.count("glb")) out.write("blocks.glb", gen::blocks_glb(t, b.abutments, eo));
+  if (formats.count("obj")) out.write("blocks.obj", gen::blocks_obj(t, b.abutments));
+}
+
+void write_frames(gen::AtomicOutputDir& out, const sim::Assembly& a, const sim::Recording& rec) {
+  const auto frames = sim::recording_png_frames(a, rec, 6);
+  for (size_t k = 0; k < frames.size(); ++k) {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%02zu.png", k);
+    out.write(name, frames[k]);
+  }
+}
+
+void write_failed_fit(const FitStage& fit, const std::string& out_dir, const std::string& command) {
+  Json r = fit_report(fit, command);
+  r["blocks"] = nullptr;
+  r["stopped_after"] = "fit";
+  gen::AtomicOutputDir out(out_dir);
+  write_fit_outputs(out, fit, false);
+  out.write("report.json", r.dump(2) + "\n");
+  out.commit();
+  std::cerr << "[masonry " << command << "] stopped after the fit: status " << gen::to_string(fit.net.status)
+            << (fit.net.self_supporting ? "" : ", not self-supporting") << " (figures in " << out_dir
+            << "/report.json); no blocks\n";
+}
+
+}  // namespace masonry::pipeline

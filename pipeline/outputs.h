@@ -1,0 +1,28 @@
+#pragma once
+// The files of each stage written into an atomic output folder (all files or none).
+#include <set>
+#include <string>
+
+#include "generator/io/output.h"
+#include "pipeline/pipeline.h"
+
+namespace masonry::pipeline {
+
+/// Parses "stl,3mf,glb,obj". \throws InvalidInput for another name.
+std::set<std::string> parse_formats(const std::string& list);
+
+/// thrust.obj (when S is finite), form.svg, force.svg; diagrams.json when `diagrams`.
+void write_fit_outputs(gen::AtomicOutputDir& out, const FitStage& fit, bool diagrams);
+/// form_diagram.json, field.svg, form.svg of `masonry form`.
+void write_form_outputs(gen::AtomicOutputDir& out, const FormStage& f);
+/// pattern.svg, render.png, parts.json/.csv and the chosen exports (stl/, kit.3mf, blocks.glb, blocks.obj).
+void write_block_outputs(gen::AtomicOutputDir& out, const gen::Scene& sc, const BlocksStage& b,
+                         const std::set<std::string>& formats);
+/// frame_00.png ... frame_05.png of a recording.
+void write_frames(gen::AtomicOutputDir& out, const sim::Assembly& a, const sim::Recording& rec);
+
+/// For `blocks` and `run` after a fit that gives no surface: writes the fit's files and
+/// report.json ("stopped_after": "fit", "blocks": null) into `out_dir`, says why on stderr.
+void write_failed_fit(const FitStage& fit, const std::string& out_dir, const std::string& command);
+
+}  // namespace masonry::pipeline

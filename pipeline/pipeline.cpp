@@ -1,0 +1,323 @@
+#include "pipeline/pipeline.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "generator/core/errors.h"
+#include "generator/tna/metrics.h"
+#include "sim/shell_physics.h"
+
+namespace masonry::pipeline {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+std::string fmt(double x) {
+  std::ostringstream o;
+  o.precision(4);
+  o << x;
+  return o.str();
+}
+
+}  // namespace
+
+void RunOptions::log(const std::string& line) const {
+  if (!quiet) std::cerr << "[masonry " << tag << "] " << line << "\n";
+}
+
+void RunOptions::warn(const std::string& path, const std::vector<std::string>& warnings) const {
+  for (const auto& w : warnings) std::cerr << path << ": warning: " << w << "\n";
+}
+
+std::string scene_text(const std::string& path, const std::vector<std::string>& sets) {
+  std::ifstream in(path);
+  if (!in) throw IoError(path + ": cannot open scene file");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return gen::apply_overrides(ss.str(), sets, path);
+}
+
+FormStage run_form(gen::Scene scene, const RunOptions& ro) {
+  if (scene.form_kind != "generate")
+    throw InvalidInput(scene.path +
+                       ": /form_diagram: `masonry form` needs {\"generate\": {...}} (or --set form_diagram={\"generate\":{}})");
+  ro.log("meshing the domain, field, remeshing (target " + std::to_string(scene.generate.target_vertices) + " vertices)");
+  FormStage f;
+  f.pf = gen::build_form_diagram(scene);
+  const gen::GeneratedForm& g = *f.pf.generated;
+  ro.warn(scene.path, g.warnings);
+  ro.log("domain mesh " + std::to_string(g.mesh.V.rows()) + " vertices; " + std::to_string(g.field.singularities.size()) +
+         " singularities; Γ+ " + std::to_string(f.pf.form.vertices.rows()) + " vertices, " +
+         std::to_string(f.pf.form.faces.size()) + " faces, " + std::to_string(f.pf.topo.edges.size()) + " unsupported edges");
+  for (Eigen::Index v = 0; v < f.pf.form.vertices.rows(); ++v)
+    f.heights.push_back(scene.target->height(f.pf.form.vertices(v, 0), f.pf.form.vertices(v, 1)));
+  f.scene = std::move(scene);
+  return f;
+}
+
+bool FitStage::failed() const { return !gen::gives_surface(net.status) || !net.self_supporting; }
+
+FitStage run_fit(gen::Scene scene, const FitOptions& fo, const RunOptions& ro) {
+  const auto t_start = Clock::now();
+  FitStage f;
+  auto t0 = Clock::now();
+  f.pf = gen::build_form_diagram(scene);
+  f.time_form_s = seconds_since(t0);
+  ro.log("form diagram: " + std::to_string(f.pf.form.vertices.rows()) + " vertices, " + std::to_string(f.pf.topo.edges.size()) +
+         " unsupported edges, " + std::to_string(f.pf.topo.chains.size()) + " open chains");
+  gen::Progress progress = [&](const std::string& stage, int it, double v) {
+    if (ro.quiet) return;
+    if (stage == "reciprocal")
+      std::cerr << "[masonry " << ro.tag << "] least-squares diagrams: " << it << " iterations, max angle " << v << " deg\n";
+    else if (it % 25 == 0)
+      std::cerr << "[masonry " << ro.tag << "] best fit: iteration " << it << ", f = " << v << " m^2\n";
+  };
+  f.net = gen::fit_thrust_network(f.pf.form, f.pf.topo, *scene.target, scene.fit, progress);
+  const gen::ThrustNetwork& net = f.net;
+  ro.log(std::string("status: ") + gen::to_string(net.status) + " after " + std::to_string(net.iterations) + " steps (" +
+         net.stop_rule + ")");
+  // Table 1 metrics
+  t0 = Clock::now();
+  f.final_form = f.pf.form;
+  f.final_form.vertices = net.form;
+  f.diagonal = gen::bounding_box_diagonal(net.form, net.z);
+  f.max_relative_residual = gen::max_relative_residual(net.form, net.z, net.w, net.loads, f.pf.topo);
+  const Eigen::VectorXd angles = gen::edge_angles_deg(net.form, net.dual, f.pf.topo);
+  f.max_angle_deg = angles.maxCoeff();
+  f.mean_angle_deg = angles.mean();
+  const Eigen::VectorXd h = scene.target->heights(net.form);
+  f.max_height_error = (net.z - h).cwiseAbs().maxCoeff() / f.diagonal;
+  const Eigen::MatrixX3i T = gen::triangulate_faces(f.final_form, net.form);
+  f.hausdorff = gen::hausdorff_to_target(net.form, net.z, T, *scene.target, fo.hausdorff_refine);
+  f.time_metrics_s = seconds_since(t0);
+  ro.log("Err " + std::to_string(f.max_relative_residual) + ", max angle " + std::to_string(f.max_angle_deg) + " deg, d_H " +
+         std::to_string(f.hausdorff.distance / f.diagonal));
+  f.scene = std::move(scene);
+  f.time_total_s = seconds_since(t_start);
+  return f;
+}
+
+std::shared_ptr<gen::HeightField> fitted_surface(const FitStage& fit) {
+  try {
+    return gen::thrust_surface_field(fit.final_form, fit.net.form, fit.net.z);
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(fit.scene.path + ": the fitted surface is not a height field: " + e.what());
+  }
+}
+
+double form_spacing(const FitStage& fit) {
+  if (fit.pf.generated) return fit.pf.generated->remesh.metrics.spacing;
+  return std::sqrt(std::abs(gen::signed_area(fit.scene.domain.outer)) / std::max<Eigen::Index>(1, fit.net.form.rows()));
+}
+
+BlocksStage run_blocks(const gen::Scene& sc, const gen::HeightField& surface, const gen::TessellationOptions& options,
+                       double print_scale, double friction, const RunOptions& ro) {
+  BlocksStage b;
+  b.options = options;
+  const auto& to = b.options;
+  ro.log("tessellating S (target " +
+         (to.size > 0 ? "block size " + std::to_string(to.size) + " m" : std::to_string(to.count) + " blocks") + ", thickness " +
+         std::to_string(to.thickness) + " m)");
+  b.shell = gen::tessellate(sc.domain, surface, sc.supports, to, sc.path + ": /blocks");
+  const auto& t = b.shell;
+  const auto& m = t.metrics;
+  if (m.invalid_solids > 0) {
+    size_t k = 0;
+    while (k < t.checks.size() && t.checks[k].ok() && t.info[k].mass.volume > 0) ++k;
+    k = std::min(k, t.checks.size() - 1);
+    const auto& c = t.checks[k];
+    const std::string why = !c.manifold ? "not manifold" : !c.closed ? "not closed" : !c.outward ? "inverted" : "self-intersecting";
+    throw InvalidInput(sc.path + ": /blocks/thickness: " + std::to_string(m.invalid_solids) + " blocks are not valid solids (block " +
+                       std::to_string(k) + " is " + why + ", " + std::to_string(t.info[k].polygon.size()) +
+                       "-gon); lower the thickness or change the block count");
+  }
+  b.abutments = sim::abutments(b.shell);
+  ro.log(std::to_string(m.blocks) + " blocks (" + std::to_string(m.hexagons) + " hexagons), " +
+         std::to_string(m.coloring_conflicts) + " colouring conflicts, longest sliding chain " +
+         std::to_string(m.max_sliding_chain) + " (quads: " + std::to_string(m.max_sliding_chain_quads) + "), " +
+         std::to_string(m.time_total_s) + " s");
+  b.export_options.print_scale = print_scale;
+  b.export_options.density_kg_m3 = sc.material.density_kg_m3;
+  b.export_options.friction = friction;
+  return b;
+}
+
+GeneratedSimulation run_generated_simulation(const gen::Scene& sc, const BlocksStage& b, sim::SimulationSpec spec,
+                                             const RunOptions& ro) {
+  GeneratedSimulation g;
+  sim::GeneratedAssemblyOptions go;
+  go.density_kg_m3 = sc.material.density_kg_m3;
+  go.friction = spec.friction;
+  go.fix_supported = spec.supported_blocks == "fixed";
+  try {
+    g.assembly = sim::assembly_from_tessellation(b.shell, go);
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(sc.path + ": /supports: " + e.what());
+  }
+  g.assembly.assembly.name = sc.name;
+  int load_block = -1;
+  const auto& tb = g.assembly.tessellation_block;
+  if (spec.load_block >= 0) {  // a block id of parts.json (the shell)
+    const auto it = std::find(tb.begin(), tb.end(), spec.load_block);
+    if (it == tb.end())
+      throw InvalidInput(sc.path + ": /simulation/load_block: block " + std::to_string(spec.load_block) +
+                         (spec.load_block < int(b.shell.solids.size())
+                              ? " rests on a support (fixed)"
+                              : " does not exist (" + std::to_string(b.shell.solids.size()) + " blocks)"));
+    load_block = int(it - tb.begin());
+  }
+  const auto& ga = g.assembly;
+  ro.log("Bullet: " + std::to_string(ga.assembly.blocks.size()) + " dynamic blocks, " + std::to_string(ga.abutments) +
+         " abutments, " + std::to_string(ga.fixed_springers) + " fixed springers, " + std::to_string(ga.compound_blocks) +
+         " blocks as convex compounds, preset " + spec.settings.preset + ", friction " + fmt(spec.friction));
+  if (!ro.quiet) {
+    const std::string tag = ro.tag;
+    spec.settings.progress = [tag](double t, double d) {
+      std::cerr << "[masonry " << tag << "] simulated " << fmt(t) << " s, max displacement " << fmt(d) << " L\n";
+    };
+  }
+  try {
+    g.load = sim::run_point_load(ga.assembly, spec.settings, load_block, &g.recording);
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(sc.path + ": /blocks: " + e.what());
+  }
+  const auto& lr = g.load;
+  g.load_block = tb[size_t(lr.block)];
+  ro.log(std::string("after formwork removal: ") + (lr.release.stable ? "stands" : "collapses") + " (max displacement " +
+         fmt(lr.release.max_displacement) + " of the span)" +
+         (lr.release.stable ? ", point load on block " + std::to_string(g.load_block) + ": collapse at " +
+                                  fmt(lr.collapse_load_factor) + " x weight" + (lr.collapsed ? "" : " (cap reached, no collapse)")
+                            : ""));
+  for (int k : tb) g.dynamic_volume_m3 += b.shell.info[size_t(k)].mass.volume;
+  spec.settings.progress = nullptr;
+  g.spec = std::move(spec);
+  return g;
+}
+
+TargetRun run_target(const std::string& text, const std::string& path, const RunOptions& ro) {
+  std::vector<std::string> sim_warnings;
+  sim::SimulationSpec spec = sim::parse_simulation(text, path, &sim_warnings);
+  ro.warn(path, sim_warnings);
+  // Generated shells have hundreds of joints: their settlement under the gravity ramp is
+  // reported, the verdict is on motion after it (unless the scene says otherwise).
+  if (!spec.verdict_after_ramp_set) spec.settings.verdict_after_ramp = true;
+  gen::Scene scene = gen::parse_scene(text, path);
+  ro.warn(path, scene.warnings);
+  TargetRun r{run_fit(std::move(scene), {}, ro), false, std::nullopt, std::nullopt};
+  if (r.fit.failed()) {
+    r.stopped_after_fit = true;
+    return r;
+  }
+  const gen::Scene& sc = r.fit.scene;
+  gen::TessellationOptions to = sc.blocks;
+  to.form_spacing = form_spacing(r.fit);
+  r.blocks = run_blocks(sc, *fitted_surface(r.fit), to, sc.print_scale, spec.friction, ro);
+  r.simulation = run_generated_simulation(sc, *r.blocks, std::move(spec), ro);
+  return r;
+}
+
+sim::AssemblyScene load_assembly_scene(const std::string& path, const std::vector<std::string>& sets,
+                                       const std::string& without_assembly, const RunOptions& ro) {
+  const std::string text = scene_text(path, sets);
+  if (!sim::has_assembly(text)) throw InvalidInput(path + ": " + without_assembly);
+  sim::AssemblyScene sc = sim::parse_assembly_scene(text, path);
+  ro.warn(path, sc.warnings);
+  return sc;
+}
+
+AssemblyRun run_assembly(const sim::AssemblyScene& sc, const RunOptions& ro) {
+  ro.log(sc.kind + ": " + std::to_string(sc.assembly.blocks.size()) + " blocks, preset " + sc.settings.preset);
+  AssemblyRun r;
+  try {
+    r.load = sim::run_point_load(sc.assembly, sc.settings, sc.load_block, &r.recording);
+    r.interfaces = verify::find_interfaces(sc.assembly);
+    r.unloaded = verify::solve_rbe(sc.assembly, r.interfaces, verify::LoadPattern::None);
+    r.loaded = verify::solve_rbe(sc.assembly, r.interfaces, verify::LoadPattern::PointLoad, r.load.block);
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(sc.path + ": " + e.what());
+  }
+  ro.log(std::string("Bullet: ") + (r.load.release.stable ? "stands" : "collapses") + ", collapse load factor " +
+         std::to_string(r.load.collapse_load_factor) + "; LP: " + (r.unloaded.feasible ? "equilibrium" : "no equilibrium") +
+         ", load factor " + std::to_string(r.loaded.load_factor));
+  return r;
+}
+
+Protocol parse_protocol(const std::string& name, const std::string& where) {
+  if (name == "formwork") return Protocol::Formwork;
+  if (name == "point-load") return Protocol::PointLoad;
+  if (name == "tilt") return Protocol::Tilt;
+  throw InvalidInput(where + " " + name + ": expected formwork, point-load or tilt");
+}
+
+const char* to_string(Protocol p) {
+  switch (p) {
+    case Protocol::Formwork: return "formwork";
+    case Protocol::PointLoad: return "point-load";
+    case Protocol::Tilt: return "tilt";
+  }
+  return "unknown";
+}
+
+SimulateStage run_simulate(const sim::AssemblyScene& sc, Protocol protocol, int block, bool record, const RunOptions& ro) {
+  if (block >= static_cast<int>(sc.assembly.blocks.size()))
+    throw InvalidInput(sc.path + ": --block " + std::to_string(block) + ": out of range");
+  ro.log(sc.kind + ": " + std::to_string(sc.assembly.blocks.size()) + " blocks, protocol " + to_string(protocol) + ", preset " +
+         sc.settings.preset + " (dt " + fmt(sc.settings.world.time_step_s) + " s, " +
+         std::to_string(sc.settings.world.solver_iterations) + " iterations)");
+  SimulateStage s;
+  s.protocol = protocol;
+  s.block = block;
+  sim::Recording* rec = record ? &s.recording : nullptr;
+  const auto t0 = Clock::now();
+  try {
+    switch (protocol) {
+      case Protocol::Formwork: s.release = sim::run_formwork_removal(sc.assembly, sc.settings, rec); break;
+      case Protocol::PointLoad:
+        s.load = sim::run_point_load(sc.assembly, sc.settings, block, rec);
+        s.release = s.load.release;
+        break;
+      case Protocol::Tilt:
+        s.tilt = sim::run_tilt(sc.assembly, sc.settings, rec);
+        s.release = s.tilt.release;
+        break;
+    }
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(sc.path + ": " + e.what());
+  }
+  s.wall_s = seconds_since(t0);
+  // the static verdict next to the dynamic one (independent check, milliseconds)
+  try {
+    const auto pattern = protocol == Protocol::Formwork    ? verify::LoadPattern::None
+                         : protocol == Protocol::PointLoad ? verify::LoadPattern::PointLoad
+                                                           : verify::LoadPattern::Horizontal;
+    const auto ifs = verify::find_interfaces(sc.assembly);
+    s.static_result = verify::solve_rbe(sc.assembly, ifs, pattern, block >= 0 ? block : sc.assembly.load_block);
+    s.static_ok = true;
+  } catch (const std::exception& e) {
+    s.static_error = std::string("static verifier: ") + e.what();
+  }
+  ro.log(std::string(s.release.stable ? "stable" : "collapsed") + ", max displacement " + fmt(s.release.max_displacement) +
+         " of the span, " + fmt(s.wall_s) + " s wall");
+  return s;
+}
+
+VerifyStage run_verify(const sim::AssemblyScene& sc, verify::LoadPattern pattern, int block, const verify::RbeOptions& options) {
+  VerifyStage v;
+  v.pattern = pattern;
+  v.block = block;
+  v.options = options;
+  try {
+    v.interfaces = verify::find_interfaces(sc.assembly);
+    v.result = verify::solve_rbe(sc.assembly, v.interfaces, pattern, block, options);
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(sc.path + ": " + e.what());
+  }
+  return v;
+}
+
+}  // namespace masonry::pipeline

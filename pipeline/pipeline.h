@@ -1,0 +1,169 @@
+#pragma once
+// The pipeline as a library: each stage of DESIGN.md as one call from plain data to a typed
+// result. The CLI parses arguments, calls these and writes files (pipeline/outputs.h); the
+// benchmarks call the same functions. Reports (report.json) are built by pipeline/report.h.
+//
+//   Scene ──run_form──► FormStage (Γ+, §4)
+//   Scene ──run_fit───► FitStage (Γ, Γ*, S, §3/§5)   ──fitted_surface──► HeightField S
+//   Scene + S ──run_blocks──► BlocksStage (ShellBlocks §6 + abutments)
+//   Scene + BlocksStage ──run_generated_simulation──► GeneratedSimulation (Bullet)
+//   AssemblyScene ──run_assembly──► AssemblyRun (Bullet + static LP)
+//   AssemblyScene ──run_verify──► VerifyStage (static LP)
+//
+// Progress goes to stderr tagged "[masonry TAG]" unless quiet. Errors: InvalidInput, IoError,
+// SolverError (generator/core/errors.h); numerical outcomes are data in the results.
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "generator/blocks/tessellation.h"
+#include "generator/io/export.h"
+#include "generator/io/scene.h"
+#include "generator/tna/best_fit.h"
+#include "generator/tna/metrics.h"
+#include "sim/assembly_scene.h"
+#include "sim/generated_assembly.h"
+#include "sim/protocols.h"
+#include "verify/rbe.h"
+
+namespace masonry::pipeline {
+
+/// How a stage talks to the user.
+struct RunOptions {
+  bool quiet = false;         ///< no progress lines on stderr
+  std::string tag = "run";    ///< "[masonry TAG] ..." prefix of the progress lines
+  void log(const std::string& line) const;
+  /// Prints `path: warning: w` for each warning (always, even when quiet).
+  void warn(const std::string& path, const std::vector<std::string>& warnings) const;
+};
+
+/// The scene file's text with the `--set` overrides applied. \throws IoError, InvalidInput.
+std::string scene_text(const std::string& path, const std::vector<std::string>& sets);
+
+// --- §4: form diagram alone ------------------------------------------------------------------
+
+struct FormStage {
+  gen::Scene scene;
+  gen::PreparedForm pf;          ///< pf.generated is set
+  std::vector<double> heights;   ///< H at Γ+'s vertices (for form_diagram.json)
+};
+/// \throws InvalidInput when the scene's form diagram is not `generate`.
+FormStage run_form(gen::Scene scene, const RunOptions& ro);
+
+// --- §3, §5: best fit ------------------------------------------------------------------------
+
+struct FitStage {
+  gen::Scene scene;
+  gen::PreparedForm pf;
+  gen::ThrustNetwork net;
+  gen::FormDiagram final_form;   ///< Γ at the fitted plan positions
+  // Table 1 metrics of the result (relative to the bounding-box diagonal where noted)
+  double diagonal = 0.0;             ///< of S's bounding box [m]
+  double max_relative_residual = 0.0;///< Err
+  double max_angle_deg = 0.0, mean_angle_deg = 0.0;
+  double max_height_error = 0.0;     ///< over the diagonal
+  gen::HausdorffResult hausdorff;    ///< absolute [m]
+  double time_form_s = 0.0, time_metrics_s = 0.0, time_total_s = 0.0;
+  /// True when the fit gives no surface to build blocks on (diverged, tension required, not
+  /// reachable in compression, or not self-supporting).
+  bool failed() const;
+};
+struct FitOptions {
+  int hausdorff_refine = 8;      ///< target sampling: subdivisions per triangle
+};
+/// Scene → Γ (grid, file or generated) → least-squares diagrams → best fit → Table 1 metrics.
+FitStage run_fit(gen::Scene scene, const FitOptions& fo, const RunOptions& ro);
+
+/// S of a fit: the fitted thrust network as a height field. \throws InvalidInput naming the scene.
+std::shared_ptr<gen::HeightField> fitted_surface(const FitStage& fit);
+/// Γ's edge spacing of a fit (lower bound of the block size).
+double form_spacing(const FitStage& fit);
+
+// --- §6: blocks -----------------------------------------------------------------------------
+
+struct BlocksStage {
+  gen::TessellationOptions options;
+  gen::ShellBlocks shell;
+  std::vector<gen::Block> abutments;   ///< sim::abutments(shell): static bodies behind supported faces
+  gen::ExportOptions export_options;   ///< print scale, density, friction of the simulation
+};
+/// S → staggered blocks; any invalid solid → InvalidInput naming /blocks/thickness.
+/// `friction` is the scene's simulation friction (recorded in the exports).
+BlocksStage run_blocks(const gen::Scene& sc, const gen::HeightField& surface, const gen::TessellationOptions& options,
+                       double print_scale, double friction, const RunOptions& ro);
+
+// --- Bullet on generated blocks ---------------------------------------------------------------
+
+struct GeneratedSimulation {
+  sim::SimulationSpec spec;
+  sim::GeneratedAssembly assembly;
+  sim::LoadReport load;
+  sim::Recording recording;
+  int load_block = -1;                 ///< block id of the shell (parts.json) under the point load
+  double dynamic_volume_m3 = 0.0;
+};
+/// Blocks on their abutments (or fixed), gravity ramp, settle, point load to collapse, recorded.
+GeneratedSimulation run_generated_simulation(const gen::Scene& sc, const BlocksStage& b, sim::SimulationSpec spec,
+                                             const RunOptions& ro);
+
+// --- the whole job on a target scene (`masonry run`) --------------------------------------------
+
+struct TargetRun {
+  FitStage fit;
+  bool stopped_after_fit = false;            ///< the fit gave no surface: no blocks, no simulation
+  std::optional<BlocksStage> blocks;
+  std::optional<GeneratedSimulation> simulation;
+};
+/// Scene text (overrides applied) → simulation settings (checked first: a bad key fails before
+/// minutes of work) → fit → blocks → Bullet. Generated shells' verdict is on motion after the
+/// gravity ramp unless the scene sets simulation.verdict_after_ramp.
+TargetRun run_target(const std::string& scene_text, const std::string& path, const RunOptions& ro);
+
+// --- validation assemblies ---------------------------------------------------------------------
+
+/// Reads an assembly scene (with overrides) and prints its warnings. `without_assembly`
+/// completes the error for a scene that has none. \throws IoError, InvalidInput.
+sim::AssemblyScene load_assembly_scene(const std::string& path, const std::vector<std::string>& sets,
+                                       const std::string& without_assembly, const RunOptions& ro);
+
+struct AssemblyRun {
+  sim::LoadReport load;
+  sim::Recording recording;
+  std::vector<verify::Interface> interfaces;
+  verify::RbeResult unloaded, loaded;  ///< LP without load and for the point load on load.block
+};
+/// Release, recorded point-load collapse, static verdicts.
+AssemblyRun run_assembly(const sim::AssemblyScene& sc, const RunOptions& ro);
+
+/// `masonry simulate`: one protocol on an assembly scene, with the static verdict beside it.
+enum class Protocol { Formwork, PointLoad, Tilt };
+/// "formwork" | "point-load" | "tilt". \throws InvalidInput naming `where` for another name.
+Protocol parse_protocol(const std::string& name, const std::string& where);
+const char* to_string(Protocol p);
+struct SimulateStage {
+  Protocol protocol = Protocol::Formwork;
+  int block = -1;                       ///< point-load block (-1: the assembly's)
+  sim::StabilityReport release;         ///< the formwork removal (every protocol starts with it)
+  sim::LoadReport load;                 ///< Protocol::PointLoad
+  sim::TiltReport tilt;                 ///< Protocol::Tilt
+  sim::Recording recording;             ///< filled when asked for
+  double wall_s = 0.0;
+  bool static_ok = false;               ///< the static LP ran
+  verify::RbeResult static_result;
+  std::string static_error;             ///< why it did not (then a warning of the report)
+};
+SimulateStage run_simulate(const sim::AssemblyScene& sc, Protocol protocol, int block, bool record, const RunOptions& ro);
+
+struct VerifyStage {
+  verify::LoadPattern pattern = verify::LoadPattern::None;
+  int block = -1;
+  verify::RbeOptions options;
+  std::vector<verify::Interface> interfaces;
+  verify::RbeResult result;
+};
+/// The static rigid-block LP on an assembly scene.
+VerifyStage run_verify(const sim::AssemblyScene& sc, verify::LoadPattern pattern, int block,
+                       const verify::RbeOptions& options);
+
+}  // namespace masonry::pipeline

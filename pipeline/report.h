@@ -1,0 +1,34 @@
+#pragma once
+// report.json of every command (DESIGN.md "report.json — the machine contract"): one function
+// per stage result. Keys and their order are the contract; non-finite numbers become null.
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "pipeline/pipeline.h"
+
+namespace masonry::pipeline {
+
+using Json = nlohmann::ordered_json;
+
+/// Mesh, field and graph metrics of a generated form diagram, stage times, warnings.
+Json generated_form_report(const gen::GeneratedForm& g);
+/// `masonry form`.
+Json form_report(const FormStage& f);
+/// `masonry fit` (and the base of `blocks` and `run` on target scenes): the Table 1 keys.
+Json fit_report(const FitStage& f, const std::string& command = "fit");
+/// The "tessellation" object of `blocks` and `run`.
+Json tessellation_report(const BlocksStage& b);
+/// `masonry blocks`: `base` (a fit's report, or a previous run's) with the block keys.
+Json blocks_report(Json base, const BlocksStage& b);
+/// `masonry run` on a target scene.
+Json run_report(const FitStage& fit, const BlocksStage& b, const GeneratedSimulation& g);
+/// `masonry run` on an assembly scene.
+Json assembly_run_report(const sim::AssemblyScene& sc, const AssemblyRun& r);
+/// A release (formwork removal) of the Bullet protocols.
+Json stability_json(const sim::StabilityReport& r);
+/// `masonry simulate`.
+Json simulate_report(const sim::AssemblyScene& sc, const SimulateStage& s);
+/// `masonry verify`; `load` is the --load argument as given.
+Json verify_report(const sim::AssemblyScene& sc, const VerifyStage& v, const std::string& load);
+
+}  // namespace masonry::pipeline

@@ -1,0 +1,212 @@
+#include "sim/assembly_scene.h"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <set>
+
+#include "generator/core/errors.h"
+
+namespace masonry::sim {
+namespace {
+
+using Json = nlohmann::json;
+
+struct Reader {
+  std::string file;
+  std::vector<std::string>* warnings;
+  [[noreturn]] void fail(const std::string& p, const std::string& msg) const {
+    throw InvalidInput(file + ": " + p + ": " + msg);
+  }
+  void known(const Json& j, const std::string& p, const std::set<std::string>& keys) const {
+    for (const auto& [k, v] : j.items())
+      if (!keys.count(k)) warnings->push_back(p + "/" + k + ": unknown key (ignored)");
+  }
+  double num(const Json& j, const std::string& key, const std::string& p, double def, double lo, double hi,
+             bool open_lo = false) const {
+    if (!j.contains(key)) return def;
+    const Json& v = j[key];
+    if (!v.is_number()) fail(p + "/" + key, "expected a number");
+    const double x = v.get<double>();
+    if (!std::isfinite(x) || x < lo || x > hi || (open_lo && x <= lo))
+      fail(p + "/" + key, "must be in " + std::string(open_lo ? "(" : "[") + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return x;
+  }
+  int integer(const Json& j, const std::string& key, const std::string& p, int def, int lo, int hi) const {
+    if (!j.contains(key)) return def;
+    if (!j[key].is_number_integer()) fail(p + "/" + key, "expected an integer");
+    const auto x = j[key].get<long long>();
+    if (x < lo || x > hi) fail(p + "/" + key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return static_cast<int>(x);
+  }
+  bool boolean(const Json& j, const std::string& key, const std::string& p, bool def) const {
+    if (!j.contains(key)) return def;
+    if (!j[key].is_boolean()) fail(p + "/" + key, "expected true or false");
+    return j[key].get<bool>();
+  }
+  std::string str(const Json& j, const std::string& key, const std::string& p, const std::string& def) const {
+    if (!j.contains(key)) return def;
+    if (!j[key].is_string()) fail(p + "/" + key, "expected a string");
+    return j[key].get<std::string>();
+  }
+};
+
+Json parse_object(const std::string& text, const Reader& r) {
+  Json j;
+  try {
+    j = Json::parse(text);
+  } catch (const Json::parse_error& e) {
+    r.fail("/", std::string("malformed JSON: ") + e.what());
+  }
+  if (!j.is_object()) r.fail("/", "a scene must be a JSON object");
+  return j;
+}
+
+SimulationSpec read_simulation(const Json& j, const Reader& r) {
+  SimulationSpec spec;
+  const Json sim = j.value("simulation", Json::object());
+  if (!sim.is_object()) r.fail("/simulation", "expected an object");
+  r.known(sim, "/simulation",
+          {"preset", "friction", "time_step", "iterations", "gravity_ramp", "ramp_damping", "settle", "formwork_lower",
+           "formwork_strike", "collapse_displacement", "load_rate", "max_load_factor", "tilt_rate", "max_tilt",
+           "sleeping", "margin", "friction_anchors", "protocol", "load_block", "sample_rate", "quasi_static_release", "convex_tolerance", "verdict_after_ramp", "max_ramp_settlement", "supported_blocks"});
+  try {
+    spec.settings = preset(r.str(sim, "preset", "/simulation", "screening"));
+  } catch (const InvalidInput& e) {
+    r.fail("/simulation/preset", e.what());
+  }
+  auto& s = spec.settings;
+  const std::string P = "/simulation";
+  spec.friction = r.num(sim, "friction", P, spec.friction, 0.0, 10.0);
+  s.world.time_step_s = r.num(sim, "time_step", P, s.world.time_step_s, 0.0, 0.1, true);
+  s.world.solver_iterations = r.integer(sim, "iterations", P, s.world.solver_iterations, 1, 10000);
+  s.gravity_ramp_s = r.num(sim, "gravity_ramp", P, s.gravity_ramp_s, 0.0, 1e4, true);
+  s.ramp_damping = r.num(sim, "ramp_damping", P, s.ramp_damping, 0.0, 1e4);
+  s.settle_s = r.num(sim, "settle", P, s.settle_s, 0.0, 1e5);
+  s.formwork_lower_s = r.num(sim, "formwork_lower", P, s.formwork_lower_s, 0.0, 1e4);
+  s.formwork_strike = r.num(sim, "formwork_strike", P, s.formwork_strike, 0.0, 1.0);
+  s.collapse_displacement = r.num(sim, "collapse_displacement", P, s.collapse_displacement, 0.0, 1.0, true);
+  s.load_rate = r.num(sim, "load_rate", P, s.load_rate, 0.0, 1e3, true);
+  s.max_load_factor = r.num(sim, "max_load_factor", P, s.max_load_factor, 0.0, 1e4, true);
+  s.tilt_rate = r.num(sim, "tilt_rate", P, s.tilt_rate, 0.0, 1e3, true);
+  s.max_tilt = r.num(sim, "max_tilt", P, s.max_tilt, 0.0, 100.0, true);
+  s.sample_rate_hz = r.num(sim, "sample_rate", P, s.sample_rate_hz, 0.0, 1e4, true);
+  s.world.sleeping = r.boolean(sim, "sleeping", P, s.world.sleeping);
+  s.world.margin_m = r.num(sim, "margin", P, s.world.margin_m, 0.0, 1.0);
+  s.world.friction_anchors = r.boolean(sim, "friction_anchors", P, s.world.friction_anchors);
+  s.quasi_static_release = r.boolean(sim, "quasi_static_release", P, s.quasi_static_release);
+  s.convex_tolerance = r.num(sim, "convex_tolerance", P, s.convex_tolerance, 0.0, 0.5);
+  spec.verdict_after_ramp_set = sim.contains("verdict_after_ramp");
+  spec.supported_blocks = r.str(sim, "supported_blocks", P, spec.supported_blocks);
+  if (spec.supported_blocks != "fixed" && spec.supported_blocks != "abutments")
+    r.fail("/simulation/supported_blocks", "expected fixed or abutments");
+  s.verdict_after_ramp = r.boolean(sim, "verdict_after_ramp", P, s.verdict_after_ramp);
+  s.max_ramp_settlement = r.num(sim, "max_ramp_settlement", P, s.max_ramp_settlement, 0.0, 10.0, true);
+  spec.protocol = r.str(sim, "protocol", P, spec.protocol);
+  if (spec.protocol != "formwork" && spec.protocol != "point-load" && spec.protocol != "tilt")
+    r.fail("/simulation/protocol", "expected formwork, point-load or tilt");
+  spec.load_block = r.integer(sim, "load_block", P, -1, -1, 1000000);
+
+  return spec;
+}
+
+}  // namespace
+
+bool has_assembly(const std::string& text) {
+  try {
+    const Json j = Json::parse(text);
+    return j.is_object() && j.contains("assembly");
+  } catch (const Json::exception&) {
+    return false;
+  }
+}
+
+AssemblyScene parse_assembly_scene(const std::string& text, const std::string& path) {
+  AssemblyScene sc;
+  sc.path = path;
+  const Reader r{path.empty() ? std::string("<scene>") : path, &sc.warnings};
+  Json j = parse_object(text, r);
+  r.known(j, "", {"name", "description", "assembly", "material", "simulation"});
+  sc.name = r.str(j, "name", "", "assembly");
+  double density = 2000.0;
+  if (j.contains("material")) {
+    if (!j["material"].is_object()) r.fail("/material", "expected an object");
+    r.known(j["material"], "/material", {"density", "thickness", "gravity"});
+    density = r.num(j["material"], "density", "/material", density, 0.0, 1e6, true);
+  }
+  const SimulationSpec spec = read_simulation(j, r);
+  sc.settings = spec.settings;
+  sc.protocol = spec.protocol;
+  sc.load_block = spec.load_block;
+  const double friction = spec.friction;
+
+  // assembly
+  const Json& a = j["assembly"];
+  if (!a.is_object() || a.size() != 1) r.fail("/assembly", "expected one of {arch}, {barrel}, {incline}, {stack}");
+  sc.kind = a.begin().key();
+  const Json& q = a.begin().value();
+  const std::string A = "/assembly/" + sc.kind;
+  if (!q.is_object()) r.fail(A, "expected an object");
+  // the make_* functions name the parameter that is wrong, not the file: add the JSON path
+  auto build = [&](auto make) -> Assembly {
+    try {
+      return make();
+    } catch (const InvalidInput& e) {
+      r.fail(A, e.what());
+    }
+    return {};
+  };
+  {
+    if (sc.kind == "arch") {
+      r.known(q, A, {"blocks", "radius", "thickness", "depth", "extrados_samples"});
+      ArchParams p;
+      p.blocks = r.integer(q, "blocks", A, p.blocks, 2, 10000);
+      p.radius = r.num(q, "radius", A, p.radius, 0.0, 1e4, true);
+      p.thickness = r.num(q, "thickness", A, p.thickness, 0.0, 1e4, true);
+      p.depth = r.num(q, "depth", A, p.depth, 0.0, 1e4, true);
+      p.extrados_samples = r.integer(q, "extrados_samples", A, p.extrados_samples, 1, 64);
+      if (p.thickness >= 2 * p.radius) r.fail(A + "/thickness", "must be below twice the radius");
+      sc.assembly = build([&] { return make_arch(p, friction, density); });
+    } else if (sc.kind == "barrel") {
+      r.known(q, A, {"blocks", "rings", "radius", "thickness", "ring_depth"});
+      BarrelParams p;
+      p.blocks = r.integer(q, "blocks", A, p.blocks, 2, 10000);
+      p.rings = r.integer(q, "rings", A, p.rings, 1, 10000);
+      p.radius = r.num(q, "radius", A, p.radius, 0.0, 1e4, true);
+      p.thickness = r.num(q, "thickness", A, p.thickness, 0.0, 1e4, true);
+      p.ring_depth = r.num(q, "ring_depth", A, p.ring_depth, 0.0, 1e4, true);
+      if (p.thickness >= 2 * p.radius) r.fail(A + "/thickness", "must be below twice the radius");
+      sc.assembly = build([&] { return make_barrel(p, friction, density); });
+    } else if (sc.kind == "incline") {
+      r.known(q, A, {"angle_deg", "width", "height", "depth"});
+      InclineParams p;
+      p.angle_deg = r.num(q, "angle_deg", A, p.angle_deg, 0.0, 89.0);
+      p.width = r.num(q, "width", A, p.width, 0.0, 1e4, true);
+      p.height = r.num(q, "height", A, p.height, 0.0, 1e4, true);
+      p.depth = r.num(q, "depth", A, p.depth, 0.0, 1e4, true);
+      sc.assembly = build([&] { return make_incline(p, friction, density); });
+    } else if (sc.kind == "stack") {
+      r.known(q, A, {"blocks", "length", "height", "depth", "overhang_fraction"});
+      StackParams p;
+      p.blocks = r.integer(q, "blocks", A, p.blocks, 1, 10000);
+      p.length = r.num(q, "length", A, p.length, 0.0, 1e4, true);
+      p.height = r.num(q, "height", A, p.height, 0.0, 1e4, true);
+      p.depth = r.num(q, "depth", A, p.depth, 0.0, 1e4, true);
+      p.overhang_fraction = r.num(q, "overhang_fraction", A, p.overhang_fraction, 0.0, 10.0);
+      sc.assembly = build([&] { return make_stack(p, friction, density); });
+    } else {
+      r.fail("/assembly", "unknown assembly '" + sc.kind + "' (arch, barrel, incline, stack)");
+    }
+  }
+  if (sc.load_block >= static_cast<int>(sc.assembly.blocks.size()))
+    r.fail("/simulation/load_block", "out of range (the assembly has " + std::to_string(sc.assembly.blocks.size()) + " blocks)");
+  return sc;
+}
+
+SimulationSpec parse_simulation(const std::string& text, const std::string& path, std::vector<std::string>* warnings) {
+  std::vector<std::string> local;
+  const Reader r{path.empty() ? std::string("<scene>") : path, warnings ? warnings : &local};
+  Json j = parse_object(text, r);
+  return read_simulation(j, r);
+}
+
+}  // namespace masonry::sim

@@ -1,0 +1,329 @@
+#include "sim/protocols.h"
+
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+#include <tuple>
+#include "generator/core/errors.h"
+
+namespace masonry::sim {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double smoothstep(double x) {
+  x = std::clamp(x, 0.0, 1.0);
+  return x * x * (3 - 2 * x);
+}
+
+// Depth by which convex block `a` has a vertex inside convex block `b` (max over vertices of
+// the min distance to b's face planes; <= 0 when no vertex of a is inside b).
+double vertex_penetration(const gen::Block& a, const gen::Block& b) {
+  std::vector<std::pair<Eigen::Vector3d, double>> planes;
+  for (const auto& f : b.faces) {
+    Eigen::Vector3d n = Eigen::Vector3d::Zero();
+    for (size_t k = 0; k < f.size(); ++k)
+      n += Eigen::Vector3d(b.vertices.row(f[k])).cross(Eigen::Vector3d(b.vertices.row(f[(k + 1) % f.size()])));
+    n.normalize();
+    planes.emplace_back(n, n.dot(b.vertices.row(f[0]).transpose()));
+  }
+  // a's vertices pulled 5 % toward its vertex mean: neighbours that share faces, edges or caps
+  // exactly stay outside, real overlaps come inside
+  const Eigen::RowVector3d c = a.vertices.colwise().mean();
+  double worst = -INFINITY;
+  for (Eigen::Index v = 0; v < a.vertices.rows(); ++v) {
+    const Eigen::Vector3d x = (c + 0.95 * (a.vertices.row(v) - c)).transpose();
+    double inside = INFINITY;
+    for (const auto& [n, d] : planes) inside = std::min(inside, d - n.dot(x));
+    worst = std::max(worst, inside);
+  }
+  return worst;
+}
+
+void check_overlaps(const Assembly& a) {
+  const double tol = 1e-3 * a.characteristic_length_m;
+  std::vector<const gen::Block*> all;
+  for (const auto& b : a.blocks) all.push_back(&b);
+  for (const auto& b : a.supports) all.push_back(&b);
+  for (size_t i = 0; i < a.blocks.size(); ++i)
+    for (size_t j = 0; j < all.size(); ++j) {
+      if (j == i) continue;
+      const double d = std::max(vertex_penetration(a.blocks[i], *all[j]), vertex_penetration(*all[j], a.blocks[i]));
+      if (d > tol)
+        throw InvalidInput("block " + std::to_string(i) + " overlaps " +
+                                    (j < a.blocks.size() ? "block " + std::to_string(j) : "support " + std::to_string(j - a.blocks.size())) +
+                                    " by " + std::to_string(d) + " m at the start");
+    }
+}
+
+// A scaled copy of the assembly in a world, with bookkeeping for the verdicts.
+struct Scene {
+  World world;
+  std::vector<BodyId> blocks, formwork;
+  std::vector<Eigen::Vector3d> formwork_dir;
+  std::vector<Eigen::Vector3d> x0;   // initial centroids (scaled)
+  double L = 1.0;                    // characteristic length (scaled)
+  double span = 1.0;                 // span (scaled)
+  double scale = 1.0;
+  double time_unit = 1.0;            // model seconds per simulated second
+  double weight = 0.0;               // [N], scaled model
+  double g = 9.81;
+
+  Scene(const Assembly& a, const SimSettings& s) : world(make_def(a, s)) {
+    if (a.blocks.empty()) throw InvalidInput("assembly has no blocks");
+    check_overlaps(a);
+    if (a.supports.empty()) throw InvalidInput("assembly has no support: nothing can stand");
+    if (a.friction < 0) throw InvalidInput("friction must be >= 0");
+    scale = 1.0 / a.characteristic_length_m;
+    time_unit = 1.0 / std::sqrt(scale);  // t_model = t_sim / sqrt(s)
+    L = 1.0;
+    span = a.span_m * scale;
+    g = -s.world.gravity.z();
+    for (const auto& b : a.supports) world.add_block(scaled(b), BodyKind::Static, a.density_kg_m3, a.friction);
+    for (size_t f = 0; f < a.formwork.size(); ++f) {
+      formwork.push_back(world.add_block(scaled(a.formwork[f]), BodyKind::Kinematic, a.density_kg_m3, a.friction));
+      formwork_dir.push_back(f < a.formwork_directions.size() ? a.formwork_directions[f] : Eigen::Vector3d(0, 0, -1));
+    }
+    for (size_t b = 0; b < a.blocks.size(); ++b) {
+      const gen::MassProperties mp = gen::mass_properties(a.blocks[b]);
+      if (!(mp.volume > 0))
+        throw InvalidInput("block " + std::to_string(b) + " has zero or negative volume (" +
+                                    std::to_string(mp.volume) + " m^3)");
+      const bool has_pieces = b < a.block_pieces.size() && !a.block_pieces[b].empty();
+      if (const double c = gen::concavity(a.blocks[b]); !has_pieces && !(c <= s.convex_tolerance))
+        throw InvalidInput("block " + std::to_string(b) + " is not convex: concavity " + std::to_string(c) +
+                                    " of its size, above simulation.convex_tolerance = " + std::to_string(s.convex_tolerance) +
+                                    " (compound shapes not supported)");
+      std::vector<gen::Block> pieces;
+      if (has_pieces)
+        for (const auto& piece : a.block_pieces[b]) pieces.push_back(scaled(piece));
+      blocks.push_back(world.add_block(scaled(a.blocks[b]), pieces, BodyKind::Dynamic, a.density_kg_m3, a.friction));
+      x0.push_back(world.state(blocks.back()).position);
+      weight += world.mass(blocks.back()) * g;
+    }
+  }
+  static WorldDef make_def(const Assembly&, const SimSettings& s) {
+    WorldDef d = s.world;
+    d.gravity = Eigen::Vector3d::Zero();  // ramped by the protocol
+    return d;
+  }
+  gen::Block scaled(gen::Block b) const {
+    b.vertices *= scale;
+    return b;
+  }
+  double max_disp() const {
+    double m = 0;
+    for (size_t b = 0; b < blocks.size(); ++b) m = std::max(m, (world.state(blocks[b]).position - x0[b]).norm());
+    return m;
+  }
+  void record(Recording* rec) const {
+    if (!rec) return;
+    Frame f;
+    f.time_s = world.time_s() * time_unit;
+    for (size_t b = 0; b < blocks.size(); ++b) {
+      const RigidState st = world.state(blocks[b]);
+      f.position.push_back(st.position / scale);
+      f.rotation.push_back(st.orientation * initial_rotation[b].conjugate());
+    }
+    rec->frames.push_back(std::move(f));
+  }
+  std::vector<Eigen::Quaterniond> initial_rotation;
+  void start_recording(Recording* rec) {
+    initial_rotation.clear();
+    for (auto id : blocks) initial_rotation.push_back(world.state(id).orientation);
+    if (!rec) return;
+    rec->initial_centroid.clear();
+    for (const auto& x : x0) rec->initial_centroid.push_back(x / scale);
+  }
+};
+
+// Steps for `seconds` of simulated time, calling `each` before every step; records at the
+// sample rate; stops early when `stop()` returns true. Returns the simulated time used.
+template <class Each, class Stop>
+double run_for(Scene& sc, const SimSettings& s, double seconds, Recording* rec, Each each, Stop stop) {
+  const double dt = s.world.time_step_s;
+  const int steps = static_cast<int>(std::ceil(seconds / dt));
+  const int every = std::max(1, static_cast<int>(std::round(1.0 / (s.sample_rate_hz * dt))));
+  const int per_second = std::max(1, static_cast<int>(std::round(1.0 / dt)));
+  for (int i = 0; i < steps; ++i) {
+    each(i * dt);
+    sc.world.step();
+    if (rec && (i % every == 0)) sc.record(rec);
+    if (s.progress && (i + 1) % per_second == 0) s.progress(sc.world.time_s() * sc.time_unit, sc.max_disp() / sc.L);
+    if (stop()) return (i + 1) * dt;
+  }
+  return steps * dt;
+}
+
+StabilityReport release(Scene& sc, const SimSettings& s, Recording* rec) {
+  StabilityReport r;
+  const auto t0 = Clock::now();
+  r.blocks = static_cast<int>(sc.blocks.size());
+  r.scale = sc.scale;
+  r.total_weight_N = sc.weight / (sc.scale * sc.scale * sc.scale);
+  sc.start_recording(rec);
+  const Eigen::Vector3d g(0, 0, -sc.g);
+  const double threshold = s.collapse_displacement * sc.L;
+  // 1. gravity ramp on the formwork (or, quasi-static release, without it), damped
+  if (s.quasi_static_release) {
+    for (auto id : sc.formwork) sc.world.remove(id);
+    sc.formwork.clear();
+  }
+  sc.world.set_damping(s.ramp_damping, s.ramp_damping);
+  double t = run_for(sc, s, s.gravity_ramp_s, rec, [&](double tt) { sc.world.set_gravity(g * smoothstep(tt / s.gravity_ramp_s)); },
+                     [] { return false; });
+  sc.world.set_gravity(g);
+  sc.world.set_damping(0.0, 0.0);
+  bool failed = false;
+  r.ramp_settlement = sc.max_disp() / sc.span;
+  if (s.verdict_after_ramp) {
+    if (sc.max_disp() > s.max_ramp_settlement * sc.L) failed = true, r.time_to_failure_s = 0.0;
+    for (size_t b = 0; b < sc.blocks.size(); ++b) sc.x0[b] = sc.world.state(sc.blocks[b]).position;
+  }
+  // 2. strike the formwork
+  double t_release = t;
+  auto collapsed = [&] {
+    if (!failed && sc.max_disp() > threshold) {
+      failed = true;
+      r.time_to_failure_s = (sc.world.time_s() - t_release) * sc.time_unit;
+    }
+    return sc.max_disp() > 0.5 * sc.L;  // clearly gone: stop early
+  };
+  if (!sc.formwork.empty()) {
+    if (s.formwork_lower_s > 0) {
+      t += run_for(sc, s, s.formwork_lower_s, rec,
+                   [&](double tt) {
+                     const double d = s.formwork_strike * sc.L * smoothstep(tt / s.formwork_lower_s);
+                     for (size_t f = 0; f < sc.formwork.size(); ++f) sc.world.set_kinematic_offset(sc.formwork[f], d * sc.formwork_dir[f]);
+                   },
+                   collapsed);
+    }
+    for (auto id : sc.formwork) sc.world.remove(id);
+  }
+  // 3. settle
+  if (sc.max_disp() <= 0.5 * sc.L) t += run_for(sc, s, s.settle_s, rec, [](double) {}, collapsed);
+  collapsed();
+  // verdict
+  double sum = 0;
+  for (size_t b = 0; b < sc.blocks.size(); ++b) {
+    const RigidState st = sc.world.state(sc.blocks[b]);
+    const double d = (st.position - sc.x0[b]).norm();
+    sum += d;
+    r.max_displacement = std::max(r.max_displacement, d);
+    if (d > sc.L) ++r.blocks_fallen;
+    const double ang = 2 * std::acos(std::min(1.0, std::abs((st.orientation * sc.initial_rotation[b].conjugate()).w())));
+    r.max_rotation_deg = std::max(r.max_rotation_deg, ang * 180 / M_PI);
+  }
+  r.stable = !failed && r.max_displacement <= threshold;
+  r.mean_displacement = sum / sc.blocks.size() / sc.span;
+  r.max_displacement /= sc.span;
+  r.residual_kinetic_energy_J = sc.world.kinetic_energy() / std::pow(sc.scale, 4);  // m ~ s^3, v^2 ~ s
+  r.simulated_s = t * sc.time_unit;
+  r.state_hash = sc.world.state_hash();
+  r.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace
+
+SimSettings preset(const std::string& name) {
+  SimSettings s;
+  s.preset = name;
+  if (name == "screening") {
+    s.world.time_step_s = 1.0 / 240.0;
+    s.world.solver_iterations = 50;
+    s.gravity_ramp_s = 2.0;
+    s.formwork_lower_s = 0.0;
+    s.settle_s = 6.0;
+  } else if (name == "reference") {
+    s.world.time_step_s = 1.0 / 1000.0;
+    s.world.solver_iterations = 20;
+    s.gravity_ramp_s = 6.0;
+    s.formwork_lower_s = 0.0;
+    s.settle_s = 10.0;
+  } else {
+    throw InvalidInput("unknown preset '" + name + "' (screening, reference)");
+  }
+  return s;
+}
+
+void validate(const SimSettings& s) {
+  if (!(s.world.time_step_s > 0) || s.world.time_step_s > 0.1) throw InvalidInput("time step must be in (0, 0.1] s");
+  if (s.world.solver_iterations < 1) throw InvalidInput("solver iterations must be >= 1");
+  if (!(s.world.margin_m >= 0)) throw InvalidInput("margin must be >= 0");
+  if (!(s.gravity_ramp_s > 0)) throw InvalidInput("gravity ramp must be > 0 s");
+  if (s.formwork_lower_s < 0 || s.settle_s < 0) throw InvalidInput("durations must be >= 0");
+  if (!(s.collapse_displacement > 0)) throw InvalidInput("collapse displacement must be > 0");
+  if (!(s.load_rate > 0) || !(s.tilt_rate > 0)) throw InvalidInput("load and tilt rates must be > 0");
+  if (!(s.sample_rate_hz > 0)) throw InvalidInput("sample rate must be > 0");
+}
+
+StabilityReport run_formwork_removal(const Assembly& a, const SimSettings& s, Recording* rec) {
+  validate(s);
+  Scene sc(a, s);
+  return release(sc, s, rec);
+}
+
+namespace {
+
+// After a standing release: displacements re-measured from the settled state, λ ramped at
+// `rate` up to `cap` with `apply(λ)` before each step, until a block moves by the collapse
+// displacement. Returns {collapsed, λ at collapse (or cap)}.
+template <class Apply>
+std::pair<bool, double> ramp_until_collapse(Scene& sc, const SimSettings& s, double rate, double cap, Recording* rec,
+                                            Apply apply) {
+  for (size_t b = 0; b < sc.blocks.size(); ++b) sc.x0[b] = sc.world.state(sc.blocks[b]).position;
+  const double threshold = s.collapse_displacement * sc.L;
+  double lambda = 0.0;
+  run_for(sc, s, cap / rate, rec,
+          [&](double tt) {
+            lambda = rate * tt;
+            apply(lambda);
+          },
+          [&] { return sc.max_disp() > threshold; });
+  const bool collapsed = sc.max_disp() > threshold;
+  return {collapsed, collapsed ? lambda : cap};
+}
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+}  // namespace
+
+LoadReport run_point_load(const Assembly& a, const SimSettings& s, int block, Recording* rec) {
+  validate(s);
+  const auto t0 = Clock::now();
+  Scene sc(a, s);
+  LoadReport r;
+  r.block = block >= 0 ? block : (a.load_block >= 0 ? a.load_block : static_cast<int>(a.blocks.size()) / 2);
+  if (r.block >= static_cast<int>(a.blocks.size())) throw InvalidInput("load block out of range");
+  r.release = release(sc, s, rec);
+  if (!r.release.stable) {
+    r.collapsed = true;
+  } else {
+    std::tie(r.collapsed, r.collapse_load_factor) =
+        ramp_until_collapse(sc, s, s.load_rate, s.max_load_factor, rec, [&](double lambda) {
+          sc.world.apply_force(sc.blocks[r.block], Eigen::Vector3d(0, 0, -lambda * sc.weight));
+        });
+    r.collapse_load_N = r.collapse_load_factor * r.release.total_weight_N;
+  }
+  r.wall_s = seconds_since(t0);
+  return r;
+}
+
+TiltReport run_tilt(const Assembly& a, const SimSettings& s, Recording* rec) {
+  validate(s);
+  const auto t0 = Clock::now();
+  Scene sc(a, s);
+  TiltReport r;
+  r.release = release(sc, s, rec);
+  if (!r.release.stable) {
+    r.collapsed = true;
+  } else {
+    std::tie(r.collapsed, r.critical_tilt_factor) = ramp_until_collapse(
+        sc, s, s.tilt_rate, s.max_tilt, rec, [&](double lambda) { sc.world.set_gravity(Eigen::Vector3d(lambda * sc.g, 0, -sc.g)); });
+  }
+  r.wall_s = seconds_since(t0);
+  return r;
+}
+
+}  // namespace masonry::sim

@@ -1,0 +1,113 @@
+#pragma once
+// Stability protocols (pure functions of assembly and settings): formwork removal, point-load
+// ramp, tilt (horizontal acceleration) ramp, with an optional recorded sequence.
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "sim/assemblies.h"
+#include "sim/world.h"
+
+namespace masonry::sim {
+
+struct SimSettings {
+  std::string preset = "screening";
+  WorldDef world;                          // time step, iterations, margins, friction rows, ...
+  double gravity_ramp_s = 2.0;             // gravity 0 -> g (smoothstep) with blocks on formwork
+  double ramp_damping = 5.0;               // [1/s] linear and angular damping during the ramp only
+  double formwork_strike = 0.02;           // formwork moved away by this x L ...
+  double formwork_lower_s = 0.0;           // ... over this time (0: removed instantly, the default:
+                                           // a slow strike let arches follow the wedges, see notes)
+  double settle_s = 6.0;                   // after removal (>= 30 sqrt(L/g) for verification)
+  bool quasi_static_release = true;        // default: formwork taken away before the gravity ramp,
+                                           // the slow damped ramp is the release (an infinitely slow
+                                           // strike; notes/bullet.md recipe). false: blocks settle on
+                                           // the formwork wedges, which are then struck (a dynamic
+                                           // release: +6 ... +10 % on the arch's critical thickness)
+  double collapse_displacement = 0.01;     // a block moving more than this x L = collapse
+  bool verdict_after_ramp = false;         // true: displacements of the verdict measured from the
+                                           // loaded state (end of the gravity ramp), so the
+                                           // settlement of a many-joint shell under its weight is
+                                           // reported (ramp_settlement) but not taken for motion;
+                                           // a settlement above max_ramp_settlement x L is a collapse
+  double max_ramp_settlement = 0.05;
+  double load_rate = 0.05;                 // point load: fraction of the weight per second
+  double max_load_factor = 3.0;
+  double tilt_rate = 0.02;                 // tilt: λ = a/g per second
+  double max_tilt = 2.0;
+  double sample_rate_hz = 30.0;            // recorded sequence
+  double convex_tolerance = 0.5;           // blocks are simulated as their convex hulls; blocks whose
+                                           // concavity (max depth of a vertex outside a face plane
+                                           // over the block size) exceeds this are rejected. Shell
+                                           // blocks are concave only on the intrados/extrados
+                                           // (curvature); their planar joints keep the hulls of
+                                           // neighbours apart, so the hull changes no contact
+  /// Called about once per simulated second with the model time [s] and the largest block
+  /// displacement over the characteristic length (progress lines on stderr); may be empty.
+  std::function<void(double model_time_s, double max_displacement)> progress;
+};
+
+/// "screening" (240 Hz, 50 iterations, 2 s ramp) or "reference" (1000 Hz, 20 iterations,
+/// 6 s ramp with damping, 10 s settle; notes/bullet.md's +1.1 % recipe).
+/// \throws std::invalid_argument for another name.
+SimSettings preset(const std::string& name);
+/// Checks settings (time step > 0, iterations >= 1, friction >= 0, ...). \throws std::invalid_argument.
+void validate(const SimSettings& s);
+
+struct Frame {
+  double time_s = 0.0;                      // model time [s]
+  std::vector<Eigen::Vector3d> position;    // per block: centroid
+  std::vector<Eigen::Quaterniond> rotation; // per block: rotation from the initial pose
+};
+
+struct Recording {
+  std::vector<Frame> frames;
+  std::vector<Eigen::Vector3d> initial_centroid;
+};
+
+struct StabilityReport {
+  bool stable = false;
+  double max_displacement = 0.0;     // max centroid displacement over the span
+  double ramp_settlement = 0.0;      // max displacement during the gravity ramp, over the span
+  double mean_displacement = 0.0;    // mean over blocks, over the span
+  double max_rotation_deg = 0.0;
+  double residual_kinetic_energy_J = 0.0;
+  int blocks_fallen = 0;             // displaced by more than the characteristic length
+  double time_to_failure_s = -1.0;   // model time after the release when collapse was detected
+  double simulated_s = 0.0;          // model time simulated
+  double wall_s = 0.0;
+  double scale = 1.0;                // simulation scale s (lengths x s); times reported unscaled
+  std::uint64_t state_hash = 0;
+  int blocks = 0;
+  double total_weight_N = 0.0;
+};
+
+struct LoadReport {
+  StabilityReport release;           // the formwork removal before loading
+  int block = -1;
+  double collapse_load_factor = 0.0; // load at collapse / total weight (0 when it did not stand)
+  bool collapsed = false;            // false: the cap max_load_factor was reached
+  double collapse_load_N = 0.0;
+  double wall_s = 0.0;
+};
+
+struct TiltReport {
+  StabilityReport release;
+  double critical_tilt_factor = 0.0; // λ = a/g at collapse
+  bool collapsed = false;
+  double wall_s = 0.0;
+};
+
+/// Blocks placed exactly on supports and formwork, gravity ramped, formwork struck and removed,
+/// settle; verdict by displacement. \throws std::invalid_argument for bad input (no supports,
+/// degenerate or overlapping blocks).
+StabilityReport run_formwork_removal(const Assembly& a, const SimSettings& s, Recording* rec = nullptr);
+/// After the release, a vertical point load at the centroid of `block` (-1: the assembly's
+/// load block) grows at load_rate x weight per second until a block moves by
+/// collapse_displacement x L.
+LoadReport run_point_load(const Assembly& a, const SimSettings& s, int block = -1, Recording* rec = nullptr);
+/// After the release, a horizontal acceleration λ g along +x grows at tilt_rate per second.
+TiltReport run_tilt(const Assembly& a, const SimSettings& s, Recording* rec = nullptr);
+
+}  // namespace masonry::sim

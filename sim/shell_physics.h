@@ -1,0 +1,38 @@
+#pragma once
+// Physics data of generated shells (paper §6 blocks → a physics engine or the static LP): the
+// convex pieces a block collides as, the static abutments behind supported boundary faces and
+// the formwork slabs under the intrados. Built from gen::ShellBlocks' explicit vertex layout
+// (ShellBlockLayout), pure geometry (no Bullet type), shared by the simulation (sim/), the
+// blocks.glb physics extras (pipeline/) and the static verifier.
+#include <Eigen/Geometry>
+#include <vector>
+
+#include "generator/core/shell_blocks.h"
+
+namespace masonry::sim {
+
+struct ShellPhysicsOptions {
+  /// A block's own convex hull is used when every vertex lies inside each of its joint planes
+  /// within this fraction of the thickness; otherwise it collides as convex pieces.
+  double piece_tolerance = 0.01;
+  /// Abutment depth behind a supported boundary face, in thicknesses.
+  double abutment_depth = 1.0;
+  /// Abutments stop this fraction of the face short of each end: at a convex corner of the
+  /// boundary the abutments of two faces would otherwise reach into the neighbouring block.
+  double abutment_end_trim = 0.1;
+};
+
+/// #B: convex pieces each block collides as (empty: its own convex hull stays inside its joint
+/// planes within piece_tolerance x t). Star-shaped blocks: runs of consecutive fan sectors about
+/// the centres, grown while every vertex stays inside all joint planes, fewest runs over all
+/// starts; others: one prism per extrados triangle. Pieces share the block's vertices.
+std::vector<std::vector<gen::Block>> collision_pieces(const gen::ShellBlocks& s, const ShellPhysicsOptions& o = {});
+
+/// Static abutments: each supported boundary side face (a pattern edge of one block with both
+/// ends supported) pushed outward in plan by abutment_depth x t, in ascending edge order.
+std::vector<gen::Block> abutments(const gen::ShellBlocks& s, const ShellPhysicsOptions& o = {});
+
+/// Slab under the intrados of block `b`, `depth` deep along −z (formwork, struck downward).
+gen::Block formwork_slab(const gen::ShellBlocks& s, int b, double depth);
+
+}  // namespace masonry::sim

@@ -1,0 +1,258 @@
+#include "sim/world.h"
+
+#include <btBulletDynamicsCommon.h>
+
+#include <Eigen/Eigenvalues>
+#include <stdexcept>
+#include <vector>
+#include "generator/core/errors.h"
+
+namespace masonry::sim {
+namespace {
+
+btVector3 bt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
+Eigen::Vector3d eig(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
+
+}  // namespace
+
+struct World::Impl {
+  WorldDef def;
+  btDefaultCollisionConfiguration config;
+  btCollisionDispatcher dispatcher{&config};
+  btDbvtBroadphase broadphase;
+  btSequentialImpulseConstraintSolver solver;
+  btDiscreteDynamicsWorld world{&dispatcher, &broadphase, &solver, &config};
+  struct Body {
+    std::vector<std::unique_ptr<btCollisionShape>> children;  // of a compound shape
+    std::unique_ptr<btCollisionShape> shape;
+    std::unique_ptr<btDefaultMotionState> motion;
+    std::unique_ptr<btRigidBody> body;
+    BodyKind kind = BodyKind::Dynamic;
+    btTransform initial;
+    bool in_world = true;
+  };
+  std::vector<Body> bodies;
+  std::vector<std::unique_ptr<btCollisionShape>> extra_shapes;
+  std::vector<std::unique_ptr<btRigidBody>> extra_bodies;
+  double time = 0.0;
+  ~Impl() {
+    for (auto& b : bodies)
+      if (b.in_world) world.removeRigidBody(b.body.get());
+    for (auto& b : extra_bodies) world.removeRigidBody(b.get());
+  }
+  BodyId push(Body&& b) {
+    world.addRigidBody(b.body.get());
+    bodies.push_back(std::move(b));
+    return BodyId{static_cast<std::uint32_t>(bodies.size() - 1)};
+  }
+  Body& at(BodyId id) {
+    if (id.index >= bodies.size()) throw std::out_of_range("unknown body");
+    return bodies[id.index];
+  }
+};
+
+World::World(const WorldDef& def) : impl_(std::make_unique<Impl>()) {
+  if (!(def.time_step_s > 0)) throw InvalidInput("time step must be > 0");
+  if (def.solver_iterations < 1) throw InvalidInput("solver iterations must be >= 1");
+  impl_->def = def;
+  auto& w = impl_->world;
+  w.setGravity(bt(def.gravity));
+  auto& si = w.getSolverInfo();
+  si.m_numIterations = def.solver_iterations;
+  si.m_splitImpulse = true;
+  si.m_splitImpulsePenetrationThreshold = def.split_impulse_threshold_m;
+  si.m_erp2 = def.erp2;
+  si.m_warmstartingFactor = def.warmstarting;
+  si.m_leastSquaresResidualThreshold = def.residual_threshold;
+  si.m_solverMode = SOLVER_USE_WARMSTARTING | SOLVER_SIMD;
+  if (def.two_friction_directions)
+    si.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS | SOLVER_DISABLE_VELOCITY_DEPENDENT_FRICTION_DIRECTION;
+  w.getDispatchInfo().m_enableSatConvex = true;
+  w.getDispatchInfo().m_deterministicOverlappingPairs = true;
+}
+
+World::~World() = default;
+
+BodyId World::add_block(const gen::Block& block, BodyKind kind, double density, double friction) {
+  return add_block(block, {}, kind, density, friction);
+}
+
+BodyId World::add_block(const gen::Block& block, const std::vector<gen::Block>& pieces, BodyKind kind, double density,
+                        double friction) {
+  const gen::MassProperties mp = gen::mass_properties(block);
+  if (!(mp.volume > 0)) throw InvalidInput("block has zero or negative volume");
+  if (friction < 0) throw InvalidInput("friction must be >= 0");
+  // principal frame: R columns are the principal axes (right-handed)
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(mp.inertia);
+  Eigen::Matrix3d R = es.eigenvectors();
+  if (R.determinant() < 0) R.col(2) = -R.col(2);
+  auto make_hull = [&](const gen::Block& g) {
+    auto hull = std::make_unique<btConvexHullShape>();
+    for (Eigen::Index v = 0; v < g.vertices.rows(); ++v) {
+      const Eigen::Vector3d local = R.transpose() * (g.vertices.row(v).transpose() - mp.centroid);
+      hull->addPoint(bt(local), false);
+    }
+    hull->recalcLocalAabb();
+    hull->setMargin(impl_->def.margin_m);
+    hull->initializePolyhedralFeatures();
+    return hull;
+  };
+  Impl::Body b;
+  if (pieces.size() <= 1) {
+    b.shape = make_hull(pieces.empty() ? block : pieces[0]);
+  } else {
+    auto compound = std::make_unique<btCompoundShape>(true, static_cast<int>(pieces.size()));
+    btTransform id;
+    id.setIdentity();
+    for (const auto& piece : pieces) {
+      b.children.push_back(make_hull(piece));
+      compound->addChildShape(id, b.children.back().get());
+    }
+    compound->setMargin(impl_->def.margin_m);
+    b.shape = std::move(compound);
+  }
+  btTransform tr;
+  tr.setIdentity();
+  tr.setOrigin(bt(mp.centroid));
+  const Eigen::Quaterniond q(R);
+  tr.setRotation(btQuaternion(q.x(), q.y(), q.z(), q.w()));
+  b.kind = kind;
+  b.initial = tr;
+  b.motion = std::make_unique<btDefaultMotionState>(tr);
+  const double mass = kind == BodyKind::Dynamic ? density * mp.volume : 0.0;
+  const btVector3 inertia = kind == BodyKind::Dynamic ? bt(density * es.eigenvalues()) : btVector3(0, 0, 0);
+  btRigidBody::btRigidBodyConstructionInfo info(mass, b.motion.get(), b.shape.get(), inertia);
+  info.m_friction = std::sqrt(friction);  // Bullet combines friction as the product
+  info.m_restitution = 0.0;
+  info.m_rollingFriction = 0.0;
+  info.m_spinningFriction = 0.0;
+  b.body = std::make_unique<btRigidBody>(info);
+  int flags = b.body->getCollisionFlags();
+  if (impl_->def.friction_anchors) flags |= btCollisionObject::CF_HAS_FRICTION_ANCHOR;
+  if (kind == BodyKind::Kinematic) flags |= btCollisionObject::CF_KINEMATIC_OBJECT;
+  if (kind == BodyKind::Static) flags |= btCollisionObject::CF_STATIC_OBJECT;
+  b.body->setCollisionFlags(flags);
+  if (kind != BodyKind::Static && !impl_->def.sleeping) b.body->setActivationState(DISABLE_DEACTIVATION);
+  if (impl_->def.sleeping) b.body->setSleepingThresholds(impl_->def.sleep_linear, impl_->def.sleep_angular);
+  return impl_->push(std::move(b));
+}
+
+BodyId World::add_box(const Eigen::Vector3d& h, double mass, const Eigen::Vector3d& c) {
+  Impl::Body b;
+  b.shape = std::make_unique<btBoxShape>(bt(h));
+  btVector3 inertia(0, 0, 0);
+  b.shape->calculateLocalInertia(mass, inertia);
+  b.initial.setIdentity();
+  b.initial.setOrigin(bt(c));
+  b.motion = std::make_unique<btDefaultMotionState>(b.initial);
+  btRigidBody::btRigidBodyConstructionInfo info(mass, b.motion.get(), b.shape.get(), inertia);
+  info.m_friction = 0.7;
+  info.m_restitution = 0.0;
+  b.body = std::make_unique<btRigidBody>(info);
+  b.body->setActivationState(DISABLE_DEACTIVATION);
+  return impl_->push(std::move(b));
+}
+
+void World::add_ground(double height) {
+  auto shape = std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), height);
+  btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, shape.get());
+  info.m_friction = 0.7;
+  auto body = std::make_unique<btRigidBody>(info);
+  impl_->world.addRigidBody(body.get());
+  impl_->extra_shapes.push_back(std::move(shape));
+  impl_->extra_bodies.push_back(std::move(body));
+}
+
+void World::set_kinematic_offset(BodyId id, const Eigen::Vector3d& offset) {
+  auto& b = impl_->at(id);
+  if (b.kind != BodyKind::Kinematic) throw InvalidInput("not a kinematic body");
+  btTransform t = b.initial;
+  t.setOrigin(t.getOrigin() + bt(offset));
+  b.motion->setWorldTransform(t);
+}
+
+void World::remove(BodyId id) {
+  auto& b = impl_->at(id);
+  if (!b.in_world) return;
+  impl_->world.removeRigidBody(b.body.get());
+  b.in_world = false;
+  for (auto& o : impl_->bodies)  // bodies resting on it must notice
+    if (o.in_world && o.kind == BodyKind::Dynamic) o.body->activate(true);
+}
+
+void World::set_gravity(const Eigen::Vector3d& g) {
+  impl_->world.setGravity(bt(g));
+  for (auto& b : impl_->bodies)
+    if (b.in_world && b.kind == BodyKind::Dynamic) {
+      b.body->setGravity(bt(g));
+      b.body->activate(true);
+    }
+}
+
+void World::set_damping(double linear, double angular) {
+  for (auto& b : impl_->bodies)
+    if (b.kind == BodyKind::Dynamic) b.body->setDamping(linear, angular);
+}
+
+void World::apply_force(BodyId id, const Eigen::Vector3d& f) {
+  auto& b = impl_->at(id);
+  b.body->activate(true);
+  b.body->applyCentralForce(bt(f));
+}
+
+void World::step(int steps) {
+  const double dt = impl_->def.time_step_s;
+  for (int i = 0; i < steps; ++i) {
+    impl_->world.stepSimulation(dt, 0, dt);
+    impl_->time += dt;
+  }
+}
+
+RigidState World::state(BodyId id) const {
+  const auto& b = impl_->at(id);
+  const btTransform& t = b.body->getCenterOfMassTransform();
+  RigidState s;
+  s.position = eig(t.getOrigin());
+  const btQuaternion q = t.getRotation();
+  s.orientation = Eigen::Quaterniond(q.w(), q.x(), q.y(), q.z());
+  s.linear_velocity = eig(b.body->getLinearVelocity());
+  s.angular_velocity = eig(b.body->getAngularVelocity());
+  return s;
+}
+
+double World::mass(BodyId id) const {
+  const double inv = impl_->at(id).body->getInvMass();
+  return inv > 0 ? 1.0 / inv : 0.0;
+}
+
+double World::kinetic_energy() const {
+  double e = 0.0;
+  for (const auto& b : impl_->bodies) {
+    if (!b.in_world || b.kind != BodyKind::Dynamic) continue;
+    const double m = 1.0 / b.body->getInvMass();
+    const btVector3 w = b.body->getAngularVelocity();
+    const btVector3 Iw = b.body->getInvInertiaTensorWorld().inverse() * w;
+    e += 0.5 * m * b.body->getLinearVelocity().length2() + 0.5 * w.dot(Iw);
+  }
+  return e;
+}
+
+double World::time_s() const { return impl_->time; }
+int World::num_bodies() const { return static_cast<int>(impl_->bodies.size()); }
+
+std::uint64_t World::state_hash() const {
+  std::uint64_t h = 1469598103934665603ull;  // FNV-1a over the raw doubles
+  for (const auto& b : impl_->bodies) {
+    if (b.kind != BodyKind::Dynamic) continue;
+    const btTransform& t = b.body->getCenterOfMassTransform();
+    const btScalar vals[7] = {t.getOrigin().x(),   t.getOrigin().y(),   t.getOrigin().z(), t.getRotation().x(),
+                              t.getRotation().y(), t.getRotation().z(), t.getRotation().w()};
+    const auto* bytes = reinterpret_cast<const unsigned char*>(vals);
+    for (size_t i = 0; i < sizeof vals; ++i) h = (h ^ bytes[i]) * 1099511628211ull;
+  }
+  return h;
+}
+
+bool bullet_uses_double_precision() { return sizeof(btScalar) == 8; }
+
+}  // namespace masonry::sim

@@ -1,0 +1,89 @@
+#pragma once
+// Bullet (double precision) rigid-body world tuned for dry-joint masonry (notes/bullet.md).
+// No Bullet type appears in this header.
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "generator/core/block.h"
+
+namespace masonry::sim {
+
+struct WorldDef {
+  Eigen::Vector3d gravity{0.0, 0.0, -9.81};  // [m/s^2]
+  double time_step_s = 1.0 / 240.0;          // fixed step
+  int solver_iterations = 50;                // sequential impulse iterations
+  double margin_m = 1e-3;                    // collision margin of hulls (true vertices kept)
+  bool friction_anchors = true;              // CF_HAS_FRICTION_ANCHOR: no slow creep
+  bool two_friction_directions = true;       // + no velocity-dependent friction direction
+  bool sleeping = false;                     // off for verification runs
+  double split_impulse_threshold_m = -1e-3;  // penetration depth that triggers split impulse
+  double erp2 = 0.2;
+  double warmstarting = 0.85;
+  double residual_threshold = 1e-7;          // least-squares early exit
+  double sleep_linear = 0.01, sleep_angular = 0.01;  // [m/s], [rad/s] when sleeping is on
+};
+
+struct BodyId {
+  std::uint32_t index = ~0u;
+  bool valid() const { return index != ~0u; }
+};
+
+enum class BodyKind { Dynamic, Static, Kinematic };
+
+struct RigidState {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // centre of mass [m]
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();  // body frame -> world
+  Eigen::Vector3d linear_velocity = Eigen::Vector3d::Zero();
+  Eigen::Vector3d angular_velocity = Eigen::Vector3d::Zero();
+};
+
+class World {
+ public:
+  explicit World(const WorldDef& def = {});
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  /// A convex block (its hull with polyhedral features) with exact mass properties of the
+  /// polyhedron (origin at the centroid, principal axes). Static and kinematic bodies ignore
+  /// the density. \throws std::invalid_argument for a block with volume <= 0.
+  BodyId add_block(const gen::Block& block, BodyKind kind, double density_kg_m3, double friction);
+  /// The same body (mass properties of `block`) colliding as the union of the convex hulls
+  /// of `pieces` (a convex decomposition of a non-convex block; Bullet compound shape).
+  BodyId add_block(const gen::Block& block, const std::vector<gen::Block>& pieces, BodyKind kind, double density_kg_m3,
+                   double friction);
+  /// Dynamic box with half extents [m] and mass [kg] at `centre` (Bullet's own inertia).
+  BodyId add_box(const Eigen::Vector3d& half_extents, double mass_kg, const Eigen::Vector3d& centre);
+  /// Static ground plane z = height.
+  void add_ground(double height = 0.0);
+  /// Moves a kinematic body to its initial pose translated by `offset`.
+  void set_kinematic_offset(BodyId id, const Eigen::Vector3d& offset);
+  /// Takes a body out of the world (formwork removal).
+  void remove(BodyId id);
+  void set_gravity(const Eigen::Vector3d& g);
+  /// Linear and angular damping [1/s] of every dynamic body.
+  void set_damping(double linear, double angular);
+  /// Central force [N] applied during the next step only.
+  void apply_force(BodyId id, const Eigen::Vector3d& force);
+  /// Advances `steps` fixed steps.
+  void step(int steps = 1);
+  RigidState state(BodyId id) const;
+  double mass(BodyId id) const;
+  double kinetic_energy() const;
+  double time_s() const;
+  int num_bodies() const;
+  /// Hash of all dynamic body states (bitwise), for determinism checks.
+  std::uint64_t state_hash() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// True when Bullet was built with double-precision btScalar.
+bool bullet_uses_double_precision();
+
+}  // namespace masonry::sim

@@ -1,0 +1,139 @@
+// Physics data of generated shells (sim/shell_physics.h) built from gen::ShellBlocks' explicit
+// layout. Oracles: the solids span exactly ±t/2 along the normals (so corner pairs are t apart),
+// convex pieces partition the block (Σ piece volumes = block volume) using only block vertices,
+// abutments are prisms of (1 − 2·trim) × face length × t depth behind supported boundary faces,
+// formwork slabs hang exactly under the intrados corners.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+
+#include "generator/blocks/tessellation.h"
+#include "generator/io/targets.h"
+#include "sim/shell_physics.h"
+
+using namespace masonry;
+
+namespace {
+
+// Barrel vault over [-1.5, 1.5] x [-1, 1], the long edges supported, open ends.
+const gen::ShellBlocks& barrel() {
+  static const gen::ShellBlocks t = [] {
+    gen::Domain d{{{-1.5, -1}, {1.5, -1}, {1.5, 1}, {-1.5, 1}}, {}};
+    auto S = gen::make_expression_field("0.8*(1 - y^2) + 0.05");
+    const std::vector<gen::SupportSpec> sup = {{gen::SupportSpec::Kind::Polyline, {{-1.5, -1}, {1.5, -1}}},
+                                               {gen::SupportSpec::Kind::Polyline, {{-1.5, 1}, {1.5, 1}}}};
+    gen::TessellationOptions o;
+    o.count = 120;
+    o.thickness = 0.06;
+    o.domain_vertices = 4000;
+    return gen::tessellate(d, *S, sup, o, "barrel");
+  }();
+  return t;
+}
+
+}  // namespace
+
+TEST(ShellLayout, FaceRolesPartitionEveryBlockAndCornersAreThicknessApart) {
+  const auto& t = barrel();
+  ASSERT_GT(t.solids.size(), 50u);
+  ASSERT_EQ(t.layout.size(), t.solids.size());
+  EXPECT_DOUBLE_EQ(t.thickness, 0.06);
+  for (size_t b = 0; b < t.solids.size(); ++b) {
+    const auto& lay = t.layout[b];
+    const auto& blk = t.solids[b];
+    EXPECT_EQ(lay.corners, int(t.info[b].polygon.size()));
+    EXPECT_EQ(lay.side_faces.size(), size_t(2 * lay.corners)) << b;
+    EXPECT_EQ(lay.extrados_faces.size() + lay.intrados_faces.size() + lay.side_faces.size(), blk.faces.size()) << b;
+    for (int i = 0; i < lay.corners; ++i) {
+      const int v = t.info[b].polygon[size_t(i)];
+      const Eigen::Vector3d top = blk.vertices.row(lay.extrados_corner(i)), bot = blk.vertices.row(lay.intrados_corner(i));
+      EXPECT_NEAR((top - bot).norm(), t.thickness, 1e-12) << b;
+      const Eigen::Vector3d mid = 0.5 * (top + bot);
+      EXPECT_NEAR((mid - t.points.row(v).transpose()).norm(), 0.0, 1e-12) << "corners straddle S";
+      EXPECT_GT((top - bot).dot(t.normals.row(v).transpose()), 0.0) << "extrados on the outside";
+    }
+    // extrados faces use only extrados rows (corners or centre), intrados faces only intrados rows
+    for (int f : lay.extrados_faces)
+      for (int r : blk.faces[size_t(f)]) EXPECT_TRUE(r < lay.corners || r == lay.extrados_centre) << b;
+    for (int f : lay.intrados_faces)
+      for (int r : blk.faces[size_t(f)]) EXPECT_TRUE((r >= lay.corners && r < 2 * lay.corners) || r == lay.intrados_centre) << b;
+  }
+}
+
+TEST(ShellPhysics, CollisionPiecesPartitionTheBlockFromItsOwnVertices) {
+  const auto& t = barrel();
+  const auto pieces = sim::collision_pieces(t);
+  ASSERT_EQ(pieces.size(), t.solids.size());
+  int split = 0;
+  for (size_t b = 0; b < t.solids.size(); ++b) {
+    if (pieces[b].empty()) continue;
+    ++split;
+    double vol = 0;
+    for (const auto& p : pieces[b]) {
+      vol += std::abs(gen::mass_properties(p).volume);
+      for (Eigen::Index v = 0; v < p.vertices.rows(); ++v) {
+        double dmin = INFINITY;
+        for (Eigen::Index w = 0; w < t.solids[b].vertices.rows(); ++w)
+          dmin = std::min(dmin, (p.vertices.row(v) - t.solids[b].vertices.row(w)).norm());
+        ASSERT_EQ(dmin, 0.0) << "block " << b;
+      }
+    }
+    // twisted side quads are triangulated on another diagonal in a piece: a small difference
+    EXPECT_NEAR(vol / t.info[b].mass.volume, 1.0, 2e-3) << "block " << b;
+  }
+  std::printf("barrel: %zu blocks, %d collide as several convex pieces\n", t.solids.size(), split);
+}
+
+TEST(ShellPhysics, AbutmentsSitBehindEverySupportedBoundaryFace) {
+  const auto& t = barrel();
+  // supported boundary pattern edges, counted independently from the polygons
+  std::map<std::pair<int, int>, int> count;
+  for (const auto& inf : t.info)
+    for (size_t k = 0; k < inf.polygon.size(); ++k) {
+      const int u = inf.polygon[k], v = inf.polygon[(k + 1) % inf.polygon.size()];
+      count[{std::min(u, v), std::max(u, v)}]++;
+    }
+  int expected = 0;
+  double expected_volume = 0;
+  for (const auto& [e, n] : count)
+    if (n == 1 && t.point_supported[size_t(e.first)] && t.point_supported[size_t(e.second)]) {
+      ++expected;
+      // face ≈ a planar quad of length |e| (plan, on y = ±1 the normals are in the x-z... plane)
+      // and height t; the prism is 80 % of it, t deep
+      const double len = (t.points.row(e.first) - t.points.row(e.second)).norm();
+      expected_volume += 0.8 * len * t.thickness * t.thickness;
+    }
+  sim::ShellPhysicsOptions o;
+  const auto ab = sim::abutments(t, o);
+  ASSERT_EQ(int(ab.size()), expected);
+  ASSERT_GT(expected, 10);
+  double vol = 0;
+  for (const auto& a : ab) {
+    const double v = gen::mass_properties(a).volume;
+    EXPECT_GT(v, 0.0) << "outward faces";
+    vol += v;
+  }
+  // the supported faces stand on y = ±1 with normals tilted from vertical: the prism's section is
+  // the face's plan-normal projection, so the volume is at most the upright estimate
+  EXPECT_LE(vol, expected_volume * (1 + 1e-9));
+  EXPECT_GT(vol, 0.3 * expected_volume);
+  // every abutment lies outside the domain (|y| >= 1 - tolerance)
+  for (const auto& a : ab)
+    for (Eigen::Index v = 0; v < a.vertices.rows(); ++v) EXPECT_GT(std::abs(a.vertices(v, 1)), 1.0 - 0.05);
+}
+
+TEST(ShellPhysics, FormworkSlabHangsUnderTheIntrados) {
+  const auto& t = barrel();
+  const double depth = 0.1;
+  for (size_t b = 0; b < t.solids.size(); b += 7) {
+    const gen::Block f = sim::formwork_slab(t, int(b), depth);
+    const auto& lay = t.layout[b];
+    ASSERT_EQ(f.vertices.rows(), 2 * lay.corners);
+    for (int i = 0; i < lay.corners; ++i) {
+      EXPECT_EQ((f.vertices.row(i) - t.solids[b].vertices.row(lay.intrados_corner(i))).norm(), 0.0);
+      EXPECT_NEAR(f.vertices(i, 2) - f.vertices(lay.corners + i, 2), depth, 1e-12);
+    }
+    EXPECT_GT(gen::mass_properties(f).volume, 0.0);
+  }
+}

@@ -1,0 +1,289 @@
+#include "verify/rbe.h"
+
+#include <coin/ClpSimplex.hpp>
+#include <coin/CoinPackedMatrix.hpp>
+
+#include <Eigen/Geometry>
+#include <chrono>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include "generator/core/errors.h"
+
+namespace masonry::verify {
+namespace {
+
+struct Face {
+  Eigen::Vector3d n, c;  // outward unit normal, centroid
+  std::vector<Eigen::Vector3d> poly;
+};
+
+std::vector<Face> faces_of(const gen::Block& b, double planar_tol) {
+  std::vector<Face> out;
+  for (const auto& f : b.faces) {
+    Face F;
+    Eigen::Vector3d n = Eigen::Vector3d::Zero(), c = Eigen::Vector3d::Zero();
+    for (size_t k = 0; k < f.size(); ++k) {
+      const Eigen::Vector3d p = b.vertices.row(f[k]), q = b.vertices.row(f[(k + 1) % f.size()]);
+      n += p.cross(q);
+      c += p;
+      F.poly.push_back(p);
+    }
+    if (n.norm() <= 0) throw InvalidInput("degenerate face (zero area)");
+    F.n = n.normalized();
+    F.c = c / static_cast<double>(f.size());
+    for (const auto& p : F.poly)
+      if (std::abs(F.n.dot(p - F.c)) > planar_tol)
+        throw InvalidInput("a face is not planar (a vertex lies " + std::to_string(std::abs(F.n.dot(p - F.c))) +
+                                    " m off its plane)");
+    out.push_back(std::move(F));
+  }
+  return out;
+}
+
+double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// Sutherland-Hodgman: subject clipped by a convex counter-clockwise polygon.
+std::vector<Eigen::Vector2d> clip(std::vector<Eigen::Vector2d> subject, const std::vector<Eigen::Vector2d>& clipper) {
+  for (size_t e = 0; e < clipper.size() && !subject.empty(); ++e) {
+    const Eigen::Vector2d a = clipper[e], b = clipper[(e + 1) % clipper.size()];
+    std::vector<Eigen::Vector2d> out;
+    for (size_t i = 0; i < subject.size(); ++i) {
+      const Eigen::Vector2d p = subject[i], q = subject[(i + 1) % subject.size()];
+      const double sp = cross2(b - a, p - a), sq = cross2(b - a, q - a);
+      if (sp >= 0) out.push_back(p);
+      if ((sp >= 0) != (sq >= 0)) out.push_back(p + (q - p) * (sp / (sp - sq)));
+    }
+    subject = std::move(out);
+  }
+  return subject;
+}
+
+double area2d(const std::vector<Eigen::Vector2d>& p) {
+  double a = 0;
+  for (size_t i = 0; i < p.size(); ++i) a += cross2(p[i], p[(i + 1) % p.size()]);
+  return 0.5 * a;
+}
+
+struct Box {
+  Eigen::Vector3d lo, hi;
+};
+Box box_of(const gen::Block& b) { return {b.vertices.colwise().minCoeff().transpose(), b.vertices.colwise().maxCoeff().transpose()}; }
+bool overlap(const Box& p, const Box& q, double tol) {
+  return (p.lo.array() <= q.hi.array() + tol).all() && (q.lo.array() <= p.hi.array() + tol).all();
+}
+
+}  // namespace
+
+std::vector<Interface> find_interfaces(const gen::BlockAssembly& as, double tol) {
+  const double L = as.characteristic_length_m, dist = tol * L;
+  std::vector<const gen::Block*> bodies;
+  for (const auto& b : as.blocks) bodies.push_back(&b);
+  for (const auto& b : as.supports) bodies.push_back(&b);
+  const int nb = static_cast<int>(as.blocks.size());
+  std::vector<std::vector<Face>> faces;
+  std::vector<Box> boxes;
+  for (size_t i = 0; i < bodies.size(); ++i) {
+    if (i < as.blocks.size() && !gen::is_convex(*bodies[i], 1e-6))
+      throw InvalidInput("block " + std::to_string(i) + " is not convex");
+    try {
+      faces.push_back(faces_of(*bodies[i], std::max(dist, 1e-9 * L)));
+    } catch (const InvalidInput& e) {
+      throw InvalidInput((i < as.blocks.size() ? "block " + std::to_string(i) : "support " + std::to_string(i - as.blocks.size())) +
+                                  ": " + e.what());
+    }
+    boxes.push_back(box_of(*bodies[i]));
+  }
+  std::vector<Interface> out;
+  for (int i = 0; i < nb; ++i)
+    for (int j = i + 1; j < static_cast<int>(bodies.size()); ++j) {
+      if (!overlap(boxes[i], boxes[j], dist)) continue;
+      for (const Face& fa : faces[i])
+        for (const Face& fb : faces[j]) {
+          if (fa.n.dot(fb.n) > -1.0 + 1e-9) continue;           // not opposite
+          if (std::abs(fa.n.dot(fb.c - fa.c)) > dist) continue;  // not coplanar
+          Interface I;
+          I.a = i;
+          I.b = j < nb ? j : -1 - (j - nb);
+          I.normal = fb.n;  // from b into a
+          I.u = (std::abs(I.normal.x()) < 0.9 ? Eigen::Vector3d::UnitX() : Eigen::Vector3d::UnitY()).cross(I.normal).normalized();
+          I.v = I.normal.cross(I.u);
+          auto project = [&](const std::vector<Eigen::Vector3d>& poly) {
+            std::vector<Eigen::Vector2d> p;
+            for (const auto& x : poly) p.emplace_back((x - fa.c).dot(I.u), (x - fa.c).dot(I.v));
+            if (area2d(p) < 0) std::reverse(p.begin(), p.end());
+            return p;
+          };
+          const std::vector<Eigen::Vector2d> c = clip(project(fa.poly), project(fb.poly));
+          if (c.size() < 3 || area2d(c) <= dist * dist) continue;
+          I.area = area2d(c);
+          for (const auto& q : c) I.polygon.push_back(fa.c + q.x() * I.u + q.y() * I.v);
+          Eigen::Vector3d cen = Eigen::Vector3d::Zero();
+          for (const auto& x : I.polygon) cen += x;
+          I.centroid = cen / static_cast<double>(I.polygon.size());
+          out.push_back(std::move(I));
+        }
+    }
+  return out;
+}
+
+RbeResult solve_rbe(const gen::BlockAssembly& as, const std::vector<Interface>& ifs, LoadPattern pattern, int load_block,
+                    const RbeOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  RbeResult res;
+  const int nb = static_cast<int>(as.blocks.size());
+  if (nb == 0) throw InvalidInput("assembly has no blocks");
+  if (ifs.empty()) throw InvalidInput("no interfaces: the blocks touch nothing");
+  if (as.friction < 0) throw InvalidInput("friction must be >= 0");
+  if (o.pyramid_sides < 3) throw InvalidInput("pyramid needs >= 3 sides");
+  if (std::none_of(ifs.begin(), ifs.end(), [](const Interface& f) { return f.b < 0; }))
+    throw InvalidInput("no block touches a support: nothing can carry the weight");
+  const double g = 9.81, L = as.characteristic_length_m;
+  std::vector<double> weight(nb);
+  std::vector<Eigen::Vector3d> centroid(nb);
+  double W = 0;
+  for (int i = 0; i < nb; ++i) {
+    const gen::MassProperties mp = gen::mass_properties(as.blocks[i]);
+    if (!(mp.volume > 0)) throw InvalidInput("block " + std::to_string(i) + " has zero or negative volume");
+    weight[i] = mp.volume * as.density_kg_m3 * g;
+    centroid[i] = mp.centroid;
+    W += weight[i];
+  }
+  res.total_weight_N = W;
+  if (pattern == LoadPattern::PointLoad) {
+    if (load_block < 0) load_block = as.load_block >= 0 ? as.load_block : nb / 2;
+    if (load_block >= nb) throw InvalidInput("load block out of range");
+  }
+  // Columns: per interface vertex, m generators α_j >= 0 of the inscribed friction pyramid
+  // (force α_j (n + μ (cos φ_j u + sin φ_j v)), edges on the Coulomb cone) and a tension slack
+  // t >= 0 (force -t n, off unless self-weight is infeasible); then λ. Rows: 6 per block
+  // (forces / mean block weight, moments / (that x L)) — the generator form keeps the LP small (no friction rows).
+  const int m = o.pyramid_sides, per = m + 1;
+  const double unit = W / nb;  // force unit: the mean block weight (rows of order 1)
+  std::vector<int> first(ifs.size());
+  int ncol = 0;
+  for (size_t I = 0; I < ifs.size(); ++I) first[I] = ncol, ncol += per * static_cast<int>(ifs[I].polygon.size());
+  const int lam = ncol++;
+  std::vector<int> ri, ci;
+  std::vector<double> val, rlo, rhi;
+  auto add = [&](int r, int c, double v) {
+    if (v != 0.0) ri.push_back(r), ci.push_back(c), val.push_back(v);
+  };
+  for (int i = 0; i < nb; ++i) {
+    const double rhs[6] = {0, 0, weight[i] / unit, 0, 0, 0};  // Σ F + λ P = -G = +w ẑ; Σ M = 0
+    for (double v : rhs) rlo.push_back(v), rhi.push_back(v);
+  }
+  const int nrow = 6 * nb;
+  std::vector<Eigen::Vector3d> gen_dir(per);
+  // the m pyramid edges (on the Coulomb cone) and the tension direction of interface f
+  auto generators = [&](const Interface& f) {
+    for (int j = 0; j < m; ++j) {
+      const double phi = 2 * M_PI * j / m;
+      gen_dir[j] = f.normal + as.friction * (std::cos(phi) * f.u + std::sin(phi) * f.v);
+    }
+    gen_dir[m] = -f.normal;
+  };
+  for (size_t I = 0; I < ifs.size(); ++I) {
+    const Interface& f = ifs[I];
+    generators(f);
+    for (size_t k = 0; k < f.polygon.size(); ++k) {
+      const int c0 = first[I] + per * static_cast<int>(k);
+      for (int side = 0; side < 2; ++side) {
+        const int blk = side == 0 ? f.a : f.b;
+        if (blk < 0) continue;  // support
+        const double sgn = side == 0 ? 1.0 : -1.0;
+        const Eigen::Vector3d arm = (f.polygon[k] - centroid[blk]) / L;
+        for (int d = 0; d < per; ++d) {
+          const Eigen::Vector3d F = sgn * gen_dir[d];
+          const Eigen::Vector3d M = arm.cross(F);
+          for (int r = 0; r < 3; ++r) add(6 * blk + r, c0 + d, F[r]), add(6 * blk + 3 + r, c0 + d, M[r]);
+        }
+      }
+    }
+  }
+  if (pattern == LoadPattern::PointLoad) add(6 * load_block + 2, lam, -W / unit);  // downward, λ W
+  if (pattern == LoadPattern::Horizontal)
+    for (int i = 0; i < nb; ++i) add(6 * i + 0, lam, weight[i] / unit);
+  std::vector<double> clo(ncol, 0.0), chi(ncol, COIN_DBL_MAX), obj(ncol, 0.0);
+  for (size_t I = 0; I < ifs.size(); ++I)
+    for (size_t k = 0; k < ifs[I].polygon.size(); ++k) chi[first[I] + per * static_cast<int>(k) + m] = 0.0;  // no tension
+  chi[lam] = pattern == LoadPattern::None ? 0.0 : o.max_load_factor;
+  obj[lam] = -1.0;  // maximise λ
+  res.variables = ncol;
+  res.constraints = nrow;
+  auto solve = [&](ClpSimplex& model) {
+    CoinPackedMatrix M(true, ri.data(), ci.data(), val.data(), static_cast<CoinBigIndex>(val.size()));
+    M.setDimensions(nrow, ncol);
+    model.setLogLevel(0);
+    model.loadProblem(M, clo.data(), chi.data(), obj.data(), rlo.data(), rhi.data());
+    model.scaling(0);  // rows are already of order 1; CLP's scaling cost 1.3-1.8x here
+    model.dual();  // (measured: primal, barrier, sprint, initialSolve, Dantzig pricing no faster)
+    return model.status();
+  };
+  ClpSimplex model;
+  int status = solve(model);
+  if (status == 1) {  // infeasible under self-weight: minimal tension (slack form)
+    res.feasible = false;
+    res.status = "infeasible";
+    std::fill(obj.begin(), obj.end(), 0.0);
+    for (size_t I = 0; I < ifs.size(); ++I)
+      for (size_t k = 0; k < ifs[I].polygon.size(); ++k) {
+        const int c = first[I] + per * static_cast<int>(k) + m;
+        chi[c] = COIN_DBL_MAX;
+        obj[c] = 1.0;
+      }
+    chi[lam] = 0.0;
+    ClpSimplex slack;
+    if (solve(slack) != 0) throw std::runtime_error("CLP: the tension-slack problem failed");
+    res.tension_needed = slack.objectiveValue() * unit / W;
+    model = slack;
+  } else if (status == 0) {
+    res.feasible = true;
+    const double lamv = model.primalColumnSolution()[lam];
+    res.load_factor = pattern == LoadPattern::None ? 0.0 : lamv;
+    res.status = pattern == LoadPattern::None ? "feasible"
+                 : (lamv >= o.max_load_factor * (1 - 1e-9) ? "unbounded" : "collapse_load");
+  } else {
+    throw std::runtime_error("CLP returned status " + std::to_string(status));
+  }
+  // forces at the solution
+  const double* x = model.primalColumnSolution();
+  for (size_t I = 0; I < ifs.size(); ++I) {
+    const Interface& f = ifs[I];
+    generators(f);
+    InterfaceForce F;
+    double fsum = 0;
+    Eigen::Vector3d cp = Eigen::Vector3d::Zero();
+    for (size_t k = 0; k < f.polygon.size(); ++k) {
+      const int c0 = first[I] + per * static_cast<int>(k);
+      Eigen::Vector3d fk = Eigen::Vector3d::Zero();
+      for (int d = 0; d < per; ++d) fk += x[c0 + d] * unit * gen_dir[d];
+      F.resultant += fk;
+      const double fn = fk.dot(f.normal);
+      fsum += fn;
+      cp += fn * f.polygon[k];
+    }
+    F.normal_N = fsum;
+    F.centre_of_pressure = std::abs(fsum) > 0 ? Eigen::Vector3d(cp / fsum) : f.centroid;
+    F.eccentricity = (F.centre_of_pressure - f.centroid).norm() / std::sqrt(f.area);
+    // hinge: the centre of pressure sits on the interface boundary (the joint opens about it)
+    double boundary = INFINITY;
+    for (size_t k = 0; k < f.polygon.size(); ++k) {
+      const Eigen::Vector3d p = f.polygon[k], q = f.polygon[(k + 1) % f.polygon.size()];
+      const double t = std::clamp((F.centre_of_pressure - p).dot(q - p) / (q - p).squaredNorm(), 0.0, 1.0);
+      boundary = std::min(boundary, (p + t * (q - p) - F.centre_of_pressure).norm());
+    }
+    F.hinge = fsum > 0 && boundary <= 1e-6 * std::sqrt(f.area);
+    // sliding: the interface's resultant shear at the (inscribed) friction limit; per-vertex
+    // limits are not a mechanism (a basic LP solution spreads shear arbitrarily)
+    const double shear = (F.resultant - F.resultant.dot(f.normal) * f.normal).norm();
+    F.sliding = fsum > 0 && shear >= as.friction * std::cos(M_PI / o.pyramid_sides) * fsum * (1 - 1e-6);
+    res.hinges += F.hinge;
+    res.sliding += F.sliding;
+    res.forces.push_back(F);
+  }
+  res.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+}  // namespace masonry::verify
