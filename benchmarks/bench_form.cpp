@@ -79,7 +79,7 @@ int main(int argc, char** argv) {
   }
   for (const char* f : {"default.json", "fig6_heuristics.json"}) {
     Scene sc = load_scene((scenes / f).string(), {"form_diagram={\"generate\":{}}"});
-    cases.push_back({"scene " + std::string(f), sc.domain, sc.target, sc.supports, sc.generate});
+    cases.push_back({"scene " + std::string(f), sc.domain, sc.target, sc.supports, *sc.generate()});
   }
   Json rows = Json::array();
   std::ostringstream md;

@@ -12,7 +12,7 @@ struct FitArgs {
   std::vector<std::string> sets;
   bool quiet = false;
   bool strict = false;
-  int hausdorff_refine = 8;
+  int hausdorff_refine = 0;  // 0: the scene's fit.hausdorff_refine, else 8
 };
 
 int run_fit(const FitArgs& a) {
@@ -37,7 +37,7 @@ CLI::App* add_fit_command(CLI::App& app, int& exit_code) {
   cmd->add_option("scene", args->scene, "Scene file (JSON, see scenes/README.md)")->required();
   cmd->add_option("--out", args->out, "Output folder (created; written atomically)")->required();
   cmd->add_option("--set", args->sets, "Override a scene key: --set fit.max_angle_deg=0.001 (repeatable)");
-  cmd->add_option("--hausdorff-refine", args->hausdorff_refine, "Target sampling: subdivisions per triangle")
+  cmd->add_option("--hausdorff-refine", args->hausdorff_refine, "Hausdorff target sampling: subdivisions per triangle (default: fit.hausdorff_refine, else 8)")
       ->check(CLI::Range(1, 64));
   cmd->add_flag("--quiet,-q", args->quiet, "No progress on stderr");
   cmd->add_flag("--strict", args->strict, "Exit 6 unless the result is converged and self-supporting");

@@ -43,10 +43,10 @@ std::string scene_text(const std::string& path, const std::vector<std::string>& 
 }
 
 FormStage run_form(gen::Scene scene, const RunOptions& ro) {
-  if (scene.form_kind != "generate")
+  if (!scene.generates_form())
     throw InvalidInput(scene.path +
                        ": /form_diagram: `masonry form` needs {\"generate\": {...}} (or --set form_diagram={\"generate\":{}})");
-  ro.log("meshing the domain, field, remeshing (target " + std::to_string(scene.generate.target_vertices) + " vertices)");
+  ro.log("meshing the domain, field, remeshing (target " + std::to_string(scene.generate()->target_vertices) + " vertices)");
   FormStage f;
   f.pf = gen::build_form_diagram(scene);
   const gen::GeneratedForm& g = *f.pf.generated;
@@ -93,7 +93,8 @@ FitStage run_fit(gen::Scene scene, const FitOptions& fo, const RunOptions& ro) {
   const Eigen::VectorXd h = scene.target->heights(net.form);
   f.max_height_error = (net.z - h).cwiseAbs().maxCoeff() / f.diagonal;
   const Eigen::MatrixX3i T = gen::triangulate_faces(f.final_form, net.form);
-  f.hausdorff = gen::hausdorff_to_target(net.form, net.z, T, *scene.target, fo.hausdorff_refine);
+  const int refine = fo.hausdorff_refine > 0 ? fo.hausdorff_refine : scene.hausdorff_refine.value_or(kDefaultHausdorffRefine);
+  f.hausdorff = gen::hausdorff_to_target(net.form, net.z, T, *scene.target, refine);
   f.time_metrics_s = seconds_since(t0);
   ro.log("Err " + std::to_string(f.max_relative_residual) + ", max angle " + std::to_string(f.max_angle_deg) + " deg, d_H " +
          std::to_string(f.hausdorff.distance / f.diagonal));

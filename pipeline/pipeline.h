@@ -69,8 +69,11 @@ struct FitStage {
   /// reachable in compression, or not self-supporting).
   bool failed() const;
 };
+/// Target sampling of the Hausdorff distance (subdivisions per triangle) unless the scene sets
+/// fit.hausdorff_refine or the caller FitOptions::hausdorff_refine.
+inline constexpr int kDefaultHausdorffRefine = 8;
 struct FitOptions {
-  int hausdorff_refine = 8;      ///< target sampling: subdivisions per triangle
+  int hausdorff_refine = 0;      ///< > 0: overrides the scene's fit.hausdorff_refine (CLI --hausdorff-refine)
 };
 /// Scene → Γ (grid, file or generated) → least-squares diagrams → best fit → Table 1 metrics.
 FitStage run_fit(gen::Scene scene, const FitOptions& fo, const RunOptions& ro);

@@ -5,61 +5,14 @@
 #include <set>
 
 #include "generator/core/errors.h"
+#include "generator/core/json_reader.h"
 
 namespace masonry::sim {
 namespace {
 
 using Json = nlohmann::json;
 
-struct Reader {
-  std::string file;
-  std::vector<std::string>* warnings;
-  [[noreturn]] void fail(const std::string& p, const std::string& msg) const {
-    throw InvalidInput(file + ": " + p + ": " + msg);
-  }
-  void known(const Json& j, const std::string& p, const std::set<std::string>& keys) const {
-    for (const auto& [k, v] : j.items())
-      if (!keys.count(k)) warnings->push_back(p + "/" + k + ": unknown key (ignored)");
-  }
-  double num(const Json& j, const std::string& key, const std::string& p, double def, double lo, double hi,
-             bool open_lo = false) const {
-    if (!j.contains(key)) return def;
-    const Json& v = j[key];
-    if (!v.is_number()) fail(p + "/" + key, "expected a number");
-    const double x = v.get<double>();
-    if (!std::isfinite(x) || x < lo || x > hi || (open_lo && x <= lo))
-      fail(p + "/" + key, "must be in " + std::string(open_lo ? "(" : "[") + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-    return x;
-  }
-  int integer(const Json& j, const std::string& key, const std::string& p, int def, int lo, int hi) const {
-    if (!j.contains(key)) return def;
-    if (!j[key].is_number_integer()) fail(p + "/" + key, "expected an integer");
-    const auto x = j[key].get<long long>();
-    if (x < lo || x > hi) fail(p + "/" + key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-    return static_cast<int>(x);
-  }
-  bool boolean(const Json& j, const std::string& key, const std::string& p, bool def) const {
-    if (!j.contains(key)) return def;
-    if (!j[key].is_boolean()) fail(p + "/" + key, "expected true or false");
-    return j[key].get<bool>();
-  }
-  std::string str(const Json& j, const std::string& key, const std::string& p, const std::string& def) const {
-    if (!j.contains(key)) return def;
-    if (!j[key].is_string()) fail(p + "/" + key, "expected a string");
-    return j[key].get<std::string>();
-  }
-};
-
-Json parse_object(const std::string& text, const Reader& r) {
-  Json j;
-  try {
-    j = Json::parse(text);
-  } catch (const Json::parse_error& e) {
-    r.fail("/", std::string("malformed JSON: ") + e.what());
-  }
-  if (!j.is_object()) r.fail("/", "a scene must be a JSON object");
-  return j;
-}
+using Reader = JsonReader;
 
 SimulationSpec read_simulation(const Json& j, const Reader& r) {
   SimulationSpec spec;
@@ -105,6 +58,11 @@ SimulationSpec read_simulation(const Json& j, const Reader& r) {
   if (spec.protocol != "formwork" && spec.protocol != "point-load" && spec.protocol != "tilt")
     r.fail("/simulation/protocol", "expected formwork, point-load or tilt");
   spec.load_block = r.integer(sim, "load_block", P, -1, -1, 1000000);
+  // gravity of the scene's material (also the fit's self-weight): the simulation's g
+  if (j.contains("material") && j["material"].is_object()) {
+    const double g = r.num(j["material"], "gravity", "/material", -s.world.gravity.z(), 0.0, 1e3, true);
+    s.world.gravity = Eigen::Vector3d(0.0, 0.0, -g);
+  }
 
   return spec;
 }
@@ -123,8 +81,8 @@ bool has_assembly(const std::string& text) {
 AssemblyScene parse_assembly_scene(const std::string& text, const std::string& path) {
   AssemblyScene sc;
   sc.path = path;
-  const Reader r{path.empty() ? std::string("<scene>") : path, &sc.warnings};
-  Json j = parse_object(text, r);
+  const Reader r(path, &sc.warnings);
+  Json j = r.parse_object(text);
   r.known(j, "", {"name", "description", "assembly", "material", "simulation"});
   sc.name = r.str(j, "name", "", "assembly");
   double density = 2000.0;
@@ -204,8 +162,8 @@ AssemblyScene parse_assembly_scene(const std::string& text, const std::string& p
 
 SimulationSpec parse_simulation(const std::string& text, const std::string& path, std::vector<std::string>* warnings) {
   std::vector<std::string> local;
-  const Reader r{path.empty() ? std::string("<scene>") : path, warnings ? warnings : &local};
-  Json j = parse_object(text, r);
+  const Reader r(path, warnings ? warnings : &local);
+  Json j = r.parse_object(text);
   return read_simulation(j, r);
 }
 

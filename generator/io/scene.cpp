@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "generator/core/errors.h"
+#include "generator/core/json_reader.h"
 #include "generator/io/targets.h"
 
 namespace masonry::gen {
@@ -20,10 +21,10 @@ using Json = nlohmann::json;
 namespace fs = std::filesystem;
 
 // Allowed keys per object path ("" = top level). Keys of later stages are accepted as-is.
-const std::map<std::string, std::set<std::string>>& schema() {
-  static const std::map<std::string, std::set<std::string>> s = {
+const JsonReader::Schema& schema() {
+  static const JsonReader::Schema s = {
       {"", {"name", "description", "target", "domain", "supports", "material", "loads", "form_diagram", "fit",
-            "blocks", "simulation", "assembly", "verify"}},
+            "blocks", "simulation", "assembly"}},
       {"/target", {"function", "mesh", "heightmap", "size", "height"}},
       {"/domain", {"outer", "holes"}},
       {"/material", {"density", "thickness", "gravity"}},
@@ -42,61 +43,7 @@ const std::map<std::string, std::set<std::string>>& schema() {
   return s;
 }
 
-void collect_unknown(const Json& j, const std::string& path, std::vector<std::string>& out) {
-  auto it = schema().find(path);
-  if (it == schema().end() || !j.is_object()) return;
-  for (const auto& [k, v] : j.items()) {
-    if (!it->second.count(k)) out.push_back(path + "/" + k + ": unknown key (ignored)");
-    else collect_unknown(v, path + "/" + k, out);
-  }
-}
-
-class Reader {
- public:
-  explicit Reader(std::string file) : file_(std::move(file)) {}
-  [[noreturn]] void fail(const std::string& path, const std::string& msg) const {
-    throw InvalidInput(file_ + ": " + (path.empty() ? "/" : path) + ": " + msg);
-  }
-  double number(const Json& j, const std::string& path) const {
-    if (!j.is_number()) fail(path, "expected a number");
-    const double v = j.get<double>();
-    if (!std::isfinite(v)) fail(path, "must be finite");
-    return v;
-  }
-  double positive(const Json& j, const std::string& path) const {
-    const double v = number(j, path);
-    if (!(v > 0)) fail(path, "must be > 0");
-    return v;
-  }
-  int integer(const Json& j, const std::string& path, int lo, int hi) const {
-    if (!j.is_number_integer()) fail(path, "expected an integer");
-    const auto v = j.get<long long>();
-    if (v < lo || v > hi) fail(path, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-    return static_cast<int>(v);
-  }
-  bool boolean(const Json& j, const std::string& path) const {
-    if (!j.is_boolean()) fail(path, "expected true or false");
-    return j.get<bool>();
-  }
-  std::string string(const Json& j, const std::string& path) const {
-    if (!j.is_string()) fail(path, "expected a string");
-    return j.get<std::string>();
-  }
-  Eigen::Vector2d point(const Json& j, const std::string& path) const {
-    if (!j.is_array() || j.size() != 2) fail(path, "expected a point [x, y]");
-    return {number(j[0], path + "/0"), number(j[1], path + "/1")};
-  }
-  Polygon2 points(const Json& j, const std::string& path) const {
-    if (!j.is_array()) fail(path, "expected a list of points [[x, y], ...]");
-    Polygon2 p;
-    for (size_t i = 0; i < j.size(); ++i) p.push_back(point(j[i], path + "/" + std::to_string(i)));
-    return p;
-  }
-  const std::string& file() const { return file_; }
-
- private:
-  std::string file_;
-};
+using Reader = JsonReader;
 
 std::string resolve(const std::string& scene_path, const std::string& rel) {
   const fs::path p(rel);
@@ -170,29 +117,20 @@ Scene load_scene(const std::string& path, const std::vector<std::string>& overri
   return parse_scene(apply_overrides(ss.str(), overrides, path), path);
 }
 
-Scene parse_scene(const std::string& text, const std::string& path) {
-  const Reader r(path.empty() ? "<scene>" : path);
-  Json j;
-  try {
-    j = Json::parse(text);
-  } catch (const Json::parse_error& e) {
-    r.fail("", std::string("malformed JSON: ") + e.what());
-  }
-  if (!j.is_object()) r.fail("", "a scene must be a JSON object");
-  Scene sc;
-  sc.path = path;
-  collect_unknown(j, "", sc.warnings);
-  sc.name = j.contains("name") ? r.string(j["name"], "/name") : fs::path(path).stem().string();
+namespace {
 
-  // Target.
-  Domain mesh_domain;
+// Each section of the scene file, in the order they depend on each other.
+
+/// /target → sc.target; returns the domain a mesh or heightmap implies (empty for a function).
+Domain read_target(const Json& j, const Reader& r, Scene& sc) {
+  Domain implied;
   if (!j.contains("target")) r.fail("/target", "missing (function, mesh or heightmap)");
   const Json& t = j["target"];
   if (!t.is_object()) r.fail("/target", "expected an object");
   const int kinds = t.contains("function") + t.contains("mesh") + t.contains("heightmap");
   if (kinds != 1) r.fail("/target", "give exactly one of function, mesh, heightmap");
   if (t.contains("function")) {
-    sc.target_kind = "function";
+    sc.target_kind = TargetKind::Function;
     sc.target_source = r.string(t["function"], "/target/function");
     try {
       sc.target = make_expression_field(sc.target_source);
@@ -200,18 +138,18 @@ Scene parse_scene(const std::string& text, const std::string& path) {
       r.fail("/target/function", e.what());
     }
   } else if (t.contains("mesh")) {
-    sc.target_kind = "mesh";
-    sc.target_source = resolve(path, r.string(t["mesh"], "/target/mesh"));
+    sc.target_kind = TargetKind::Mesh;
+    sc.target_source = resolve(sc.path, r.string(t["mesh"], "/target/mesh"));
     const LoadedMesh m = load_mesh(sc.target_source, r.file() + ": /target/mesh");
     try {
       sc.target = make_mesh_field(m.V, m.F);
-      mesh_domain = mesh_xy_domain(m.V, m.F);
+      implied = mesh_xy_domain(m.V, m.F);
     } catch (const InvalidInput& e) {
       r.fail("/target/mesh", sc.target_source + ": " + e.what());
     }
   } else {
-    sc.target_kind = "heightmap";
-    sc.target_source = resolve(path, r.string(t["heightmap"], "/target/heightmap"));
+    sc.target_kind = TargetKind::Heightmap;
+    sc.target_source = resolve(sc.path, r.string(t["heightmap"], "/target/heightmap"));
     if (!t.contains("size")) r.fail("/target/size", "missing [size_x, size_y]");
     const Eigen::Vector2d size = r.point(t["size"], "/target/size");
     const double h = t.contains("height") ? r.number(t["height"], "/target/height") : 1.0;
@@ -229,10 +167,13 @@ Scene parse_scene(const std::string& text, const std::string& path) {
     } catch (const InvalidInput& e) {
       r.fail("/target", e.what());
     }
-    mesh_domain.outer = {{0, 0}, {size.x(), 0}, {size.x(), size.y()}, {0, size.y()}};
+    implied.outer = {{0, 0}, {size.x(), 0}, {size.x(), size.y()}, {0, size.y()}};
   }
+  return implied;
+}
 
-  // Domain.
+/// /domain, else the one the target implies (a function target needs one unless Γ is a file).
+void read_domain(const Json& j, const Reader& r, const Domain& implied, Scene& sc) {
   if (j.contains("domain")) {
     const Json& d = j["domain"];
     if (!d.is_object()) r.fail("/domain", "expected an object with outer (and holes)");
@@ -243,56 +184,60 @@ Scene parse_scene(const std::string& text, const std::string& path) {
       for (size_t h = 0; h < d["holes"].size(); ++h)
         sc.domain.holes.push_back(r.points(d["holes"][h], "/domain/holes/" + std::to_string(h)));
     }
-  } else if (sc.target_kind == "function") {
+  } else if (sc.target_kind == TargetKind::Function) {
     const bool from_file = j.contains("form_diagram") && j["form_diagram"].is_object() && j["form_diagram"].contains("file");
     if (!from_file) r.fail("/domain", "required for a function target");
   } else {
-    sc.domain = mesh_domain;
+    sc.domain = implied;
   }
   if (!sc.domain.outer.empty()) validate_and_normalise(sc.domain, r.file() + ": /domain");
+}
 
-  // Supports.
+SupportSpec read_support(const Json& e, const std::string& w, const Reader& r, const Domain& domain) {
+  if (!e.is_object() || e.size() != 1) r.fail(w, "expected one of {boundary}, {polyline}, {point}");
+  SupportSpec spec;
+  if (e.contains("boundary")) {
+    const std::string b = r.string(e["boundary"], w + "/boundary");
+    if (b == "outer") spec.kind = SupportSpec::Kind::BoundaryOuter;
+    else if (b == "all") spec.kind = SupportSpec::Kind::BoundaryAll;
+    else r.fail(w + "/boundary", "expected \"outer\" or \"all\"");
+  } else if (e.contains("polyline")) {
+    spec.kind = SupportSpec::Kind::Polyline;
+    spec.points = r.points(e["polyline"], w + "/polyline");
+    if (spec.points.size() < 2) r.fail(w + "/polyline", "needs at least 2 points");
+    double len = 0;
+    for (size_t k = 0; k + 1 < spec.points.size(); ++k) len += (spec.points[k + 1] - spec.points[k]).norm();
+    if (!(len > 0)) r.fail(w + "/polyline", "has zero length");
+  } else if (e.contains("point")) {
+    spec.kind = SupportSpec::Kind::Point;
+    spec.points = {r.point(e["point"], w + "/point")};
+  } else {
+    r.fail(w, "expected one of boundary, polyline, point");
+  }
+  if (!domain.outer.empty()) {
+    const Eigen::Vector2d lo = domain.outer[0];
+    double diag = 0;
+    for (const auto& p : domain.outer) diag = std::max(diag, (p - lo).norm());
+    for (const auto& p : spec.points)
+      if (!contains(domain, p, 1e-9 * diag))
+        r.fail(w, "point (" + std::to_string(p.x()) + ", " + std::to_string(p.y()) + ") is outside the domain");
+  }
+  return spec;
+}
+
+/// /supports (default: the outer boundary).
+void read_supports(const Json& j, const Reader& r, Scene& sc) {
   if (j.contains("supports")) {
     const Json& s = j["supports"];
     if (!s.is_array()) r.fail("/supports", "expected a list");
     if (s.empty()) r.fail("/supports", "no supports: an unsupported structure cannot stand");
-    for (size_t i = 0; i < s.size(); ++i) {
-      const std::string w = "/supports/" + std::to_string(i);
-      const Json& e = s[i];
-      if (!e.is_object() || e.size() != 1) r.fail(w, "expected one of {boundary}, {polyline}, {point}");
-      SupportSpec spec;
-      if (e.contains("boundary")) {
-        const std::string b = r.string(e["boundary"], w + "/boundary");
-        if (b == "outer") spec.kind = SupportSpec::Kind::BoundaryOuter;
-        else if (b == "all") spec.kind = SupportSpec::Kind::BoundaryAll;
-        else r.fail(w + "/boundary", "expected \"outer\" or \"all\"");
-      } else if (e.contains("polyline")) {
-        spec.kind = SupportSpec::Kind::Polyline;
-        spec.points = r.points(e["polyline"], w + "/polyline");
-        if (spec.points.size() < 2) r.fail(w + "/polyline", "needs at least 2 points");
-        double len = 0;
-        for (size_t k = 0; k + 1 < spec.points.size(); ++k) len += (spec.points[k + 1] - spec.points[k]).norm();
-        if (!(len > 0)) r.fail(w + "/polyline", "has zero length");
-      } else if (e.contains("point")) {
-        spec.kind = SupportSpec::Kind::Point;
-        spec.points = {r.point(e["point"], w + "/point")};
-      } else {
-        r.fail(w, "expected one of boundary, polyline, point");
-      }
-      if (!sc.domain.outer.empty()) {
-        const Eigen::Vector2d lo = sc.domain.outer[0];
-        double diag = 0;
-        for (const auto& p : sc.domain.outer) diag = std::max(diag, (p - lo).norm());
-        for (size_t k = 0; k < spec.points.size(); ++k)
-          if (!contains(sc.domain, spec.points[k], 1e-9 * diag))
-            r.fail(w, "point (" + std::to_string(spec.points[k].x()) + ", " + std::to_string(spec.points[k].y()) +
-                          ") is outside the domain");
-      }
-      sc.supports.push_back(spec);
-    }
+    for (size_t i = 0; i < s.size(); ++i) sc.supports.push_back(read_support(s[i], "/supports/" + std::to_string(i), r, sc.domain));
   }
+  if (sc.supports.empty()) sc.supports.push_back({SupportSpec::Kind::BoundaryOuter, {}});
+}
 
-  // Material and loads.
+/// /material and /loads.
+void read_material(const Json& j, const Reader& r, Scene& sc) {
   if (j.contains("material")) {
     const Json& m = j["material"];
     if (!m.is_object()) r.fail("/material", "expected an object");
@@ -306,134 +251,163 @@ Scene parse_scene(const std::string& text, const std::string& path) {
     else if (l == "projected") sc.loads = LoadModel::Projected;
     else r.fail("/loads", "expected \"surface\" or \"projected\"");
   }
+}
 
-  // Form diagram.
-  sc.form_kind = "grid";
+FormGenerateOptions read_generate(const Json& g, const Reader& r) {
+  const std::string w = "/form_diagram/generate";
+  if (!g.is_object()) r.fail(w, "expected an object");
+  FormGenerateOptions go;
+  if (g.contains("vertices")) go.target_vertices = r.integer(g["vertices"], w + "/vertices", 16, 200000);
+  if (g.contains("tolerance")) go.remesh.tolerance = r.positive(g["tolerance"], w + "/tolerance");
+  if (g.contains("domain_vertices")) go.domain_vertices = r.integer(g["domain_vertices"], w + "/domain_vertices", 100, 5000000);
+  if (g.contains("heuristics")) {
+    const Json& h = g["heuristics"];
+    if (!h.is_object()) r.fail(w + "/heuristics", "expected an object");
+    go.flow.open_edges = r.boolean(h, "open_edges", w + "/heuristics", go.flow.open_edges);
+    go.flow.creases = r.boolean(h, "creases", w + "/heuristics", go.flow.creases);
+    go.flow.anticlastic = r.boolean(h, "anticlastic", w + "/heuristics", go.flow.anticlastic);
+  }
+  if (g.contains("crease_angle_deg")) {
+    go.flow.crease_angle_deg = r.positive(g["crease_angle_deg"], w + "/crease_angle_deg");
+    if (go.flow.crease_angle_deg >= 90) r.fail(w + "/crease_angle_deg", "must be below 90");
+  }
+  if (g.contains("alpha")) {
+    go.flow.alpha = r.number(g["alpha"], w + "/alpha");
+    if (go.flow.alpha < 0 || go.flow.alpha >= 1) r.fail(w + "/alpha", "must be in [0, 1)");
+  }
+  if (g.contains("omega")) go.flow.omega = r.positive(g["omega"], w + "/omega");
+  if (g.contains("anticlastic_threshold"))
+    go.flow.anticlastic_threshold = r.positive(g["anticlastic_threshold"], w + "/anticlastic_threshold");
+  go.field.mbo_iterations = r.integer(g, "mbo_iterations", w, go.field.mbo_iterations, 0, 10000);
+  go.field.miq_refine = r.boolean(g, "miq_refine", w, go.field.miq_refine);
+  return go;
+}
+
+/// /form_diagram: grid (default), file or generate.
+void read_form_diagram(const Json& j, const Reader& r, Scene& sc) {
   if (j.contains("form_diagram")) {
     const Json& f = j["form_diagram"];
     if (!f.is_object() || f.size() != 1) r.fail("/form_diagram", "expected one of {grid}, {file}, {generate}");
     if (f.contains("grid")) {
       const Json& g = f["grid"];
       if (!g.is_object()) r.fail("/form_diagram/grid", "expected an object");
-      if (g.contains("nx")) sc.grid.nx = r.integer(g["nx"], "/form_diagram/grid/nx", 1, 2000);
-      if (g.contains("ny")) sc.grid.ny = r.integer(g["ny"], "/form_diagram/grid/ny", 1, 2000);
-      if (g.contains("snap_tolerance"))
-        sc.grid.snap_tolerance = r.positive(g["snap_tolerance"], "/form_diagram/grid/snap_tolerance");
+      GridSpec grid;
+      grid.nx = r.integer(g, "nx", "/form_diagram/grid", grid.nx, 1, 2000);
+      grid.ny = r.integer(g, "ny", "/form_diagram/grid", grid.ny, 1, 2000);
+      if (g.contains("snap_tolerance")) grid.snap_tolerance = r.positive(g["snap_tolerance"], "/form_diagram/grid/snap_tolerance");
+      sc.form = grid;
     } else if (f.contains("file")) {
-      sc.form_kind = "file";
-      sc.form_file = resolve(path, r.string(f["file"], "/form_diagram/file"));
+      sc.form = FormFileSpec{resolve(sc.path, r.string(f["file"], "/form_diagram/file"))};
     } else if (f.contains("generate")) {
-      sc.form_kind = "generate";
-      const Json& g = f["generate"];
-      const std::string w = "/form_diagram/generate";
-      if (!g.is_object()) r.fail(w, "expected an object");
-      auto& go = sc.generate;
-      if (g.contains("vertices")) go.target_vertices = r.integer(g["vertices"], w + "/vertices", 16, 200000);
-      if (g.contains("tolerance")) go.remesh.tolerance = r.positive(g["tolerance"], w + "/tolerance");
-      if (g.contains("domain_vertices"))
-        go.domain_vertices = r.integer(g["domain_vertices"], w + "/domain_vertices", 100, 5000000);
-      if (g.contains("heuristics")) {
-        const Json& h = g["heuristics"];
-        if (!h.is_object()) r.fail(w + "/heuristics", "expected an object");
-        if (h.contains("open_edges")) go.flow.open_edges = r.boolean(h["open_edges"], w + "/heuristics/open_edges");
-        if (h.contains("creases")) go.flow.creases = r.boolean(h["creases"], w + "/heuristics/creases");
-        if (h.contains("anticlastic")) go.flow.anticlastic = r.boolean(h["anticlastic"], w + "/heuristics/anticlastic");
-      }
-      if (g.contains("crease_angle_deg")) {
-        go.flow.crease_angle_deg = r.positive(g["crease_angle_deg"], w + "/crease_angle_deg");
-        if (go.flow.crease_angle_deg >= 90) r.fail(w + "/crease_angle_deg", "must be below 90");
-      }
-      if (g.contains("alpha")) {
-        go.flow.alpha = r.number(g["alpha"], w + "/alpha");
-        if (go.flow.alpha < 0 || go.flow.alpha >= 1) r.fail(w + "/alpha", "must be in [0, 1)");
-      }
-      if (g.contains("omega")) go.flow.omega = r.positive(g["omega"], w + "/omega");
-      if (g.contains("anticlastic_threshold"))
-        go.flow.anticlastic_threshold = r.positive(g["anticlastic_threshold"], w + "/anticlastic_threshold");
-      if (g.contains("mbo_iterations")) go.field.mbo_iterations = r.integer(g["mbo_iterations"], w + "/mbo_iterations", 0, 10000);
-      if (g.contains("miq_refine")) go.field.miq_refine = r.boolean(g["miq_refine"], w + "/miq_refine");
+      sc.form = read_generate(f["generate"], r);
     } else {
       r.fail("/form_diagram", "expected one of grid, file, generate");
     }
   }
-  if ((sc.form_kind == "grid" || sc.form_kind == "generate") && sc.domain.outer.empty())
-    r.fail("/domain", "a " + sc.form_kind + " form diagram needs a domain");
+  if (!std::holds_alternative<FormFileSpec>(sc.form) && sc.domain.outer.empty())
+    r.fail("/domain", std::string("a ") + (sc.generates_form() ? "generate" : "grid") + " form diagram needs a domain");
+}
 
-  // Blocks (§6).
+/// /blocks (§6). A blocks.thickness other than material.thickness is reported: the fit's
+/// self-weight uses material.thickness (a uniform self-weight scales the forces, not the shape).
+void read_blocks(const Json& j, const Reader& r, Scene& sc) {
+  auto& bo = sc.blocks;
+  bool thickness_set = false;
   if (j.contains("blocks")) {
     const Json& b = j["blocks"];
     if (!b.is_object()) r.fail("/blocks", "expected an object");
-    if (b.contains("count")) sc.blocks.count = r.integer(b["count"], "/blocks/count", 2, 1000000);
-    if (b.contains("size")) sc.blocks.size = r.positive(b["size"], "/blocks/size");
-    if (b.contains("thickness")) sc.blocks.thickness = r.positive(b["thickness"], "/blocks/thickness"), sc.blocks_thickness_set = true;
+    bo.count = r.integer(b, "count", "/blocks", bo.count, 2, 1000000);
+    if (b.contains("size")) bo.size = r.positive(b["size"], "/blocks/size");
+    if (b.contains("thickness")) bo.thickness = r.positive(b["thickness"], "/blocks/thickness"), thickness_set = true;
     if (b.contains("print_scale")) sc.print_scale = r.positive(b["print_scale"], "/blocks/print_scale");
-    if (b.contains("domain_vertices"))
-      sc.blocks.domain_vertices = r.integer(b["domain_vertices"], "/blocks/domain_vertices", 100, 5000000);
+    bo.domain_vertices = r.integer(b, "domain_vertices", "/blocks", bo.domain_vertices, 100, 5000000);
   }
-  if (!sc.blocks_thickness_set) sc.blocks.thickness = sc.material.thickness_m;
-  sc.blocks.heuristics = sc.generate.flow;
+  if (!thickness_set) bo.thickness = sc.material.thickness_m;
+  else if (bo.thickness != sc.material.thickness_m)
+    sc.warnings.push_back("/blocks/thickness: " + std::to_string(bo.thickness) + " m differs from /material/thickness " +
+                          std::to_string(sc.material.thickness_m) +
+                          " m; the fit's self-weight (forces, not the shape) uses /material/thickness");
+  if (const auto* g = sc.generate()) bo.heuristics = g->flow;
+}
 
-  // Fit options.
+/// /fit (rho and loads from the material).
+void read_fit(const Json& j, const Reader& r, Scene& sc) {
   auto& fo = sc.fit;
   fo.loads = sc.loads;
   fo.rho_N_per_m2 = sc.material.rho();
-  if (j.contains("fit")) {
-    const Json& f = j["fit"];
-    if (!f.is_object()) r.fail("/fit", "expected an object");
-    if (f.contains("max_angle_deg")) fo.reciprocal.max_angle_deg = r.positive(f["max_angle_deg"], "/fit/max_angle_deg");
-    if (f.contains("beta")) {
-      fo.reciprocal.beta = r.number(f["beta"], "/fit/beta");
-      if (fo.reciprocal.beta < 0 || fo.reciprocal.beta > 1) r.fail("/fit/beta", "must be in [0, 1]");
-    }
-    if (f.contains("reciprocal_method")) {
-      const std::string m = r.string(f["reciprocal_method"], "/fit/reciprocal_method");
-      if (m == "direct") fo.reciprocal.method = ReciprocalOptions::Method::Direct;
-      else if (m == "paper") fo.reciprocal.method = ReciprocalOptions::Method::Paper;
-      else r.fail("/fit/reciprocal_method", "expected \"direct\" or \"paper\"");
-    }
-    if (f.contains("reciprocal_max_iterations"))
-      fo.reciprocal.max_iterations = r.integer(f["reciprocal_max_iterations"], "/fit/reciprocal_max_iterations", 1, 10000000);
-    if (f.contains("anderson_depth")) fo.reciprocal.anderson_depth = r.integer(f["anderson_depth"], "/fit/anderson_depth", 0, 50);
-    if (f.contains("max_iterations")) fo.max_iterations = r.integer(f["max_iterations"], "/fit/max_iterations", 0, 10000000);
-    if (f.contains("relative_tolerance"))
-      fo.relative_tolerance = r.positive(f["relative_tolerance"], "/fit/relative_tolerance");
-    if (f.contains("rms_height_tolerance"))
-      fo.rms_height_tolerance_rel = r.positive(f["rms_height_tolerance"], "/fit/rms_height_tolerance");
-    if (f.contains("patience")) fo.patience = r.integer(f["patience"], "/fit/patience", 1, 1000000);
-    if (f.contains("move_form")) fo.move_form = r.boolean(f["move_form"], "/fit/move_form");
-    if (f.contains("descent")) {
-      const std::string m = r.string(f["descent"], "/fit/descent");
-      if (m == "lbfgs") fo.descent = BestFitOptions::Descent::Lbfgs;
-      else if (m == "gradient") fo.descent = BestFitOptions::Descent::Gradient;
-      else r.fail("/fit/descent", "expected \"lbfgs\" or \"gradient\"");
-    }
-    if (f.contains("lbfgs_memory")) fo.lbfgs_memory = r.integer(f["lbfgs_memory"], "/fit/lbfgs_memory", 1, 100);
-    if (f.contains("min_force_density_rel"))
-      fo.min_force_density_rel = r.positive(f["min_force_density_rel"], "/fit/min_force_density_rel");
-    if (f.contains("hausdorff_refine")) r.integer(f["hausdorff_refine"], "/fit/hausdorff_refine", 1, 64);
+  if (!j.contains("fit")) return;
+  const Json& f = j["fit"];
+  const std::string P = "/fit";
+  if (!f.is_object()) r.fail(P, "expected an object");
+  if (f.contains("max_angle_deg")) fo.reciprocal.max_angle_deg = r.positive(f["max_angle_deg"], "/fit/max_angle_deg");
+  if (f.contains("beta")) {
+    fo.reciprocal.beta = r.number(f["beta"], "/fit/beta");
+    if (fo.reciprocal.beta < 0 || fo.reciprocal.beta > 1) r.fail("/fit/beta", "must be in [0, 1]");
   }
-  if (sc.supports.empty()) sc.supports.push_back({SupportSpec::Kind::BoundaryOuter, {}});
+  if (f.contains("reciprocal_method")) {
+    const std::string m = r.string(f["reciprocal_method"], "/fit/reciprocal_method");
+    if (m == "direct") fo.reciprocal.method = ReciprocalOptions::Method::Direct;
+    else if (m == "paper") fo.reciprocal.method = ReciprocalOptions::Method::Paper;
+    else r.fail("/fit/reciprocal_method", "expected \"direct\" or \"paper\"");
+  }
+  fo.reciprocal.max_iterations = r.integer(f, "reciprocal_max_iterations", P, fo.reciprocal.max_iterations, 1, 10000000);
+  fo.reciprocal.anderson_depth = r.integer(f, "anderson_depth", P, fo.reciprocal.anderson_depth, 0, 50);
+  fo.max_iterations = r.integer(f, "max_iterations", P, fo.max_iterations, 0, 10000000);
+  if (f.contains("relative_tolerance")) fo.relative_tolerance = r.positive(f["relative_tolerance"], "/fit/relative_tolerance");
+  if (f.contains("rms_height_tolerance"))
+    fo.rms_height_tolerance_rel = r.positive(f["rms_height_tolerance"], "/fit/rms_height_tolerance");
+  fo.patience = r.integer(f, "patience", P, fo.patience, 1, 1000000);
+  fo.move_form = r.boolean(f, "move_form", P, fo.move_form);
+  if (f.contains("descent")) {
+    const std::string m = r.string(f["descent"], "/fit/descent");
+    if (m == "lbfgs") fo.descent = BestFitOptions::Descent::Lbfgs;
+    else if (m == "gradient") fo.descent = BestFitOptions::Descent::Gradient;
+    else r.fail("/fit/descent", "expected \"lbfgs\" or \"gradient\"");
+  }
+  fo.lbfgs_memory = r.integer(f, "lbfgs_memory", P, fo.lbfgs_memory, 1, 100);
+  if (f.contains("min_force_density_rel"))
+    fo.min_force_density_rel = r.positive(f["min_force_density_rel"], "/fit/min_force_density_rel");
+  if (f.contains("hausdorff_refine")) sc.hausdorff_refine = r.integer(f["hausdorff_refine"], "/fit/hausdorff_refine", 1, 64);
+}
+
+}  // namespace
+
+Scene parse_scene(const std::string& text, const std::string& path) {
+  Scene sc;
+  sc.path = path;
+  const Reader r(path, &sc.warnings);
+  const Json j = r.parse_object(text);
+  r.known(j, "", schema());
+  sc.name = j.contains("name") ? r.string(j["name"], "/name") : fs::path(path).stem().string();
+  const Domain implied = read_target(j, r, sc);
+  read_domain(j, r, implied, sc);
+  read_supports(j, r, sc);
+  read_material(j, r, sc);
+  read_form_diagram(j, r, sc);
+  read_blocks(j, r, sc);
+  read_fit(j, r, sc);
   return sc;
 }
 
 PreparedForm build_form_diagram(const Scene& sc) {
   PreparedForm out;
   const std::string where = (sc.path.empty() ? std::string("<scene>") : sc.path) + ": /form_diagram";
-  if (sc.form_kind == "file") {
-    out.form = read_form_diagram_json(sc.form_file);
+  if (const auto* file = std::get_if<FormFileSpec>(&sc.form)) {
+    out.form = read_form_diagram_json(file->path);
     bool any = false;
     for (char s : out.form.supported) any = any || s;
     // explicit scene supports are added to the file's own
     const double diag = (out.form.vertices.colwise().maxCoeff() - out.form.vertices.colwise().minCoeff()).norm();
     if (!any) apply_supports(out.form, sc.supports, 1e-6 * diag);
-  } else if (sc.form_kind == "generate") {
+  } else if (const auto* gen = sc.generate()) {
     if (!sc.target) throw InvalidInput(where + "/generate: needs a target surface");
-    auto g = std::make_shared<GeneratedForm>(generate_form_diagram(sc.domain, *sc.target, sc.supports, sc.generate, where + "/generate"));
+    auto g = std::make_shared<GeneratedForm>(generate_form_diagram(sc.domain, *sc.target, sc.supports, *gen, where + "/generate"));
     out.form = g->form;
     out.generated = g;
   } else {
     try {
-      out.form = make_grid_form_diagram(sc.domain, sc.grid.nx, sc.grid.ny, sc.supports, sc.grid.snap_tolerance);
+      const auto& grid = std::get<GridSpec>(sc.form);
+      out.form = make_grid_form_diagram(sc.domain, grid.nx, grid.ny, sc.supports, grid.snap_tolerance);
     } catch (const InvalidInput& e) {
       throw InvalidInput(sc.path + ": " + e.what());
     }
