@@ -1,8 +1,8 @@
 #include "sim/recording_io.h"
 
-#include "generator/io/gltf_util.h"
+#include "generator/core/raster.h"
+#include "generator/core/gltf_util.h"
 
-#include <stb/stb_image_write.h>
 
 #include <cstdio>
 #include <cstring>
@@ -121,12 +121,7 @@ std::string recording_glb(const Assembly& a, const Recording& rec) {
     }
     m.animations.push_back(anim);
   }
-  m.scenes.push_back(scene);
-  m.defaultScene = 0;
-  std::ostringstream out;
-  tinygltf::TinyGLTF writer;
-  if (!writer.WriteGltfSceneToStream(&m, out, false, true)) throw IoError("glTF writer failed");
-  return out.str();
+  return gen::gltf::write_glb(m, scene);
 }
 
 std::vector<std::string> recording_png_frames(const Assembly& a, const Recording& rec, int count, int width) {
@@ -153,8 +148,7 @@ std::vector<std::string> recording_png_frames(const Assembly& a, const Recording
   for (int k = 0; k < count; ++k) {
     const size_t fi = count == 1 ? rec.frames.size() - 1 : (rec.frames.size() - 1) * k / (count - 1);
     const Frame& fr = rec.frames[fi];
-    std::vector<unsigned char> img(static_cast<size_t>(width) * height * 3, 255);
-    std::vector<double> depth(static_cast<size_t>(width) * height, 1e300);
+    raster::Image img(width, height, 255);
     auto draw = [&](const gen::Block& b, const Eigen::Quaterniond& q, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
                     const Eigen::Vector3d& colour) {
       for (const auto& f : b.faces) {
@@ -171,37 +165,13 @@ std::vector<std::string> recording_png_frames(const Assembly& a, const Recording
           const Eigen::Vector3d q2 = view(p);
           s.emplace_back((q2.x() - lo.x()) * scale, (hi.y() - q2.y()) * scale, q2.z());
         }
-        for (size_t t = 1; t + 1 < s.size(); ++t) {  // fan triangles, barycentric fill
-          const Eigen::Vector3d A = s[0], B = s[t], C = s[t + 1];
-          const double area = (B.x() - A.x()) * (C.y() - A.y()) - (C.x() - A.x()) * (B.y() - A.y());
-          if (std::abs(area) < 1e-12) continue;
-          const int x0 = std::max(0, static_cast<int>(std::floor(std::min({A.x(), B.x(), C.x()}))));
-          const int x1 = std::min(width - 1, static_cast<int>(std::ceil(std::max({A.x(), B.x(), C.x()}))));
-          const int y0 = std::max(0, static_cast<int>(std::floor(std::min({A.y(), B.y(), C.y()}))));
-          const int y1 = std::min(height - 1, static_cast<int>(std::ceil(std::max({A.y(), B.y(), C.y()}))));
-          for (int y = y0; y <= y1; ++y)
-            for (int x = x0; x <= x1; ++x) {
-              const double px = x + 0.5, py = y + 0.5;
-              const double l1 = ((C.x() - B.x()) * (py - B.y()) - (px - B.x()) * (C.y() - B.y())) / area;
-              const double l2 = ((A.x() - C.x()) * (py - C.y()) - (px - C.x()) * (A.y() - C.y())) / area;
-              const double l3 = 1 - l1 - l2;
-              if (l1 < 0 || l2 < 0 || l3 < 0) continue;
-              const double d = l1 * A.z() + l2 * B.z() + l3 * C.z();
-              const size_t i = static_cast<size_t>(y) * width + x;
-              if (d >= depth[i]) continue;
-              depth[i] = d;
-              for (int ch = 0; ch < 3; ++ch) img[3 * i + ch] = static_cast<unsigned char>(255 * std::clamp(c[ch], 0.0, 1.0));
-            }
-        }
+        for (size_t t = 1; t + 1 < s.size(); ++t) raster::fill_triangle(img, s[0], s[t], s[t + 1], c);  // fan
       }
     };
     for (const auto& b : a.supports) draw(b, Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), {0.55, 0.55, 0.58});
     for (size_t b = 0; b < a.blocks.size(); ++b)
       draw(a.blocks[b], fr.rotation[b], rec.initial_centroid[b], fr.position[b], {0.85, 0.74, 0.58});
-    std::string png;
-    stbi_write_png_to_func(
-        [](void* ctx, void* data, int size) { static_cast<std::string*>(ctx)->append(static_cast<const char*>(data), size); },
-        &png, width, height, 3, img.data(), width * 3);
+    std::string png = raster::encode_png(img);
     out.push_back(std::move(png));
   }
   return out;

@@ -1,7 +1,6 @@
 #include "generator/io/export.h"
 
 #include <minizip/zip.h>
-#include <stb/stb_image_write.h>
 #include <unistd.h>
 
 #include <cmath>
@@ -11,8 +10,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "generator/io/gltf_util.h"
+#include "generator/core/gltf_util.h"
 #include "generator/core/errors.h"
+#include "generator/core/raster.h"
 #include "generator/core/svg.h"
 
 namespace masonry::gen {
@@ -264,12 +264,7 @@ std::string blocks_glb(const ShellBlocks& t, const std::vector<Block>& supports,
     m.extensions["OMI_physics_shape"] = tinygltf::Value(ext);
     m.extensionsUsed = {"OMI_physics_body", "OMI_physics_shape"};
   }
-  m.scenes.push_back(scene);
-  m.defaultScene = 0;
-  std::ostringstream out;
-  tinygltf::TinyGLTF writer;
-  if (!writer.WriteGltfSceneToStream(&m, out, false, true)) throw IoError("glTF writer failed");
-  return out.str();
+  return gltf::write_glb(m, scene);
 }
 
 std::string blocks_obj(const ShellBlocks& t, const std::vector<Block>& supports) {
@@ -346,8 +341,7 @@ std::string blocks_render_png(const ShellBlocks& t, const std::vector<Block>& su
     }
   const double sc = 0.9 * std::min(W / std::max(xmax - xmin, 1e-12), H / std::max(ymax - ymin, 1e-12));
   const double ox = 0.5 * (W - sc * (xmax - xmin)), oy = 0.5 * (H - sc * (ymax - ymin));
-  std::vector<double> depth(size_t(W) * size_t(H), 1e300);
-  std::vector<unsigned char> img(size_t(W) * size_t(H) * 3, 245);
+  raster::Image img(W, H, 245);
   for (size_t bi = 0; bi < all.size(); ++bi) {
     const Block& b = *all[bi];
     for (const auto& f : b.faces)
@@ -356,34 +350,13 @@ std::string blocks_render_png(const ShellBlocks& t, const std::vector<Block>& su
         const Eigen::Vector3d n = (p[1] - p[0]).cross(p[2] - p[0]).normalized();
         if (n.dot(fwd) >= 0) continue;  // back face
         const double shade = 0.35 + 0.65 * std::max(0.0, n.dot(light));
-        double sx[3], sy[3], sz[3];
+        Eigen::Vector3d s[3];
         for (int i = 0; i < 3; ++i)
-          sx[i] = ox + sc * (p[i].dot(right) - xmin), sy[i] = H - (oy + sc * (p[i].dot(up) - ymin)), sz[i] = p[i].dot(fwd);
-        const int x0 = std::max(0, int(std::floor(std::min({sx[0], sx[1], sx[2]})))),
-                  x1 = std::min(W - 1, int(std::ceil(std::max({sx[0], sx[1], sx[2]}))));
-        const int y0 = std::max(0, int(std::floor(std::min({sy[0], sy[1], sy[2]})))),
-                  y1 = std::min(H - 1, int(std::ceil(std::max({sy[0], sy[1], sy[2]}))));
-        const double den = (sy[1] - sy[2]) * (sx[0] - sx[2]) + (sx[2] - sx[1]) * (sy[0] - sy[2]);
-        if (std::abs(den) < 1e-12) continue;
-        for (int y = y0; y <= y1; ++y)
-          for (int x = x0; x <= x1; ++x) {
-            const double px_ = x + 0.5, py_ = y + 0.5;
-            const double l0 = ((sy[1] - sy[2]) * (px_ - sx[2]) + (sx[2] - sx[1]) * (py_ - sy[2])) / den;
-            const double l1 = ((sy[2] - sy[0]) * (px_ - sx[2]) + (sx[0] - sx[2]) * (py_ - sy[2])) / den;
-            const double l2 = 1 - l0 - l1;
-            if (l0 < 0 || l1 < 0 || l2 < 0) continue;
-            const double z = l0 * sz[0] + l1 * sz[1] + l2 * sz[2];
-            const size_t i = size_t(y) * size_t(W) + size_t(x);
-            if (z >= depth[i]) continue;
-            depth[i] = z;
-            for (int c = 0; c < 3; ++c) img[3 * i + size_t(c)] = (unsigned char)(255 * std::clamp(shade * colour[bi][c], 0.0, 1.0));
-          }
+          s[i] = {ox + sc * (p[i].dot(right) - xmin), H - (oy + sc * (p[i].dot(up) - ymin)), p[i].dot(fwd)};
+        raster::fill_triangle(img, s[0], s[1], s[2], shade * colour[bi]);
       }
   }
-  std::string png;
-  stbi_write_png_to_func([](void* ctx, void* data, int size) { static_cast<std::string*>(ctx)->append(static_cast<char*>(data), size_t(size)); },
-                         &png, W, H, 3, img.data(), W * 3);
-  return png;
+  return raster::encode_png(img);
 }
 
 }  // namespace masonry::gen

@@ -8,10 +8,12 @@
 
 #include <Eigen/Geometry>
 #include <cstring>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "generator/core/block.h"
+#include "generator/core/errors.h"
 
 namespace masonry::gen::gltf {
 
@@ -84,6 +86,16 @@ inline int add_material(tinygltf::Model& m, const std::string& name, double r, d
   mat.pbrMetallicRoughness.roughnessFactor = 0.9;
   m.materials.push_back(mat);
   return static_cast<int>(m.materials.size() - 1);
+}
+
+/// Adds `scene` as the default scene and returns the model as binary glTF. \throws IoError.
+inline std::string write_glb(tinygltf::Model& m, const tinygltf::Scene& scene) {
+  m.scenes.push_back(scene);
+  m.defaultScene = 0;
+  std::ostringstream out;
+  tinygltf::TinyGLTF writer;
+  if (!writer.WriteGltfSceneToStream(&m, out, false, true)) throw IoError("glTF writer failed");
+  return out.str();
 }
 
 }  // namespace masonry::gen::gltf

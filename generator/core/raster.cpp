@@ -1,0 +1,47 @@
+#include "generator/core/raster.h"
+
+#include <stb/stb_image_write.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace masonry::raster {
+
+Image::Image(int w, int h, unsigned char background)
+    : width(w), height(h), rgb(size_t(w) * size_t(h) * 3, background), depth(size_t(w) * size_t(h), 1e300) {}
+
+void fill_triangle(Image& img, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                   const Eigen::Vector3d& colour) {
+  const double sx[3] = {a.x(), b.x(), c.x()}, sy[3] = {a.y(), b.y(), c.y()}, sz[3] = {a.z(), b.z(), c.z()};
+  const int x0 = std::max(0, int(std::floor(std::min({sx[0], sx[1], sx[2]})))),
+            x1 = std::min(img.width - 1, int(std::ceil(std::max({sx[0], sx[1], sx[2]}))));
+  const int y0 = std::max(0, int(std::floor(std::min({sy[0], sy[1], sy[2]})))),
+            y1 = std::min(img.height - 1, int(std::ceil(std::max({sy[0], sy[1], sy[2]}))));
+  const double den = (sy[1] - sy[2]) * (sx[0] - sx[2]) + (sx[2] - sx[1]) * (sy[0] - sy[2]);
+  if (!(std::abs(den) >= 1e-12)) return;
+  unsigned char rgb[3];
+  for (int ch = 0; ch < 3; ++ch) rgb[ch] = static_cast<unsigned char>(255 * std::clamp(colour[ch], 0.0, 1.0));
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x) {
+      const double px = x + 0.5, py = y + 0.5;
+      const double l0 = ((sy[1] - sy[2]) * (px - sx[2]) + (sx[2] - sx[1]) * (py - sy[2])) / den;
+      const double l1 = ((sy[2] - sy[0]) * (px - sx[2]) + (sx[0] - sx[2]) * (py - sy[2])) / den;
+      const double l2 = 1 - l0 - l1;
+      if (l0 < 0 || l1 < 0 || l2 < 0) continue;
+      const double z = l0 * sz[0] + l1 * sz[1] + l2 * sz[2];
+      const size_t i = size_t(y) * size_t(img.width) + size_t(x);
+      if (z >= img.depth[i]) continue;
+      img.depth[i] = z;
+      for (int ch = 0; ch < 3; ++ch) img.rgb[3 * i + size_t(ch)] = rgb[ch];
+    }
+}
+
+std::string encode_png(const Image& img) {
+  std::string png;
+  stbi_write_png_to_func(
+      [](void* ctx, void* data, int size) { static_cast<std::string*>(ctx)->append(static_cast<const char*>(data), size_t(size)); },
+      &png, img.width, img.height, 3, img.rgb.data(), img.width * 3);
+  return png;
+}
+
+}  // namespace masonry::raster
