@@ -2,7 +2,7 @@
 # Builds (Release) and runs the benchmarks; JSON results go to benchmarks/results/<machine>/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DMASONRY_BUILD_BENCHMARKS=ON > /dev/null
+bash scripts/configure.sh build
 cmake --build build -j 2 --target bench_tna
 machine="$(nproc)core-$(uname -m)"
 mkdir -p "benchmarks/results/$machine"

@@ -6,7 +6,7 @@ cd "$(dirname "$0")/.."
 scene="${1:-scenes/teaser.json}"
 shift || true
 bash scripts/setup.sh
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release > /dev/null
+bash scripts/configure.sh build
 cmake --build build -j 2 --target masonry
 name="$(basename "$scene" .json)"
 rm -rf "out/$name"

@@ -5,12 +5,10 @@ cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 if [ "${1:-}" = "--sanitize" ]; then
   dir=build-asan
-  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMASONRY_ENABLE_SANITIZERS=ON \
-        -DMASONRY_BUILD_BENCHMARKS=OFF -DMASONRY_WERROR=ON
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 else
   dir=build
-  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release -DMASONRY_WERROR=ON
 fi
+bash scripts/configure.sh "$dir"
 cmake --build "$dir" -j 2
 ctest --test-dir "$dir" -j 2 --output-on-failure --timeout 600

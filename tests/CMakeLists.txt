@@ -19,7 +19,7 @@ target_link_libraries(generator_tests PRIVATE masonry::generator nlohmann_json::
 masonry_set_warnings(generator_tests)
 gtest_discover_tests(generator_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(sim_tests sim/world_test.cpp sim/protocols_test.cpp sim/shell_physics_test.cpp)
+add_executable(sim_tests sim/world_test.cpp sim/protocols_test.cpp sim/shell_physics_test.cpp sim/determinism_test.cpp)
 # masonry::generator only to build shells for the shell-physics tests; sim itself links core only
 target_link_libraries(sim_tests PRIVATE masonry::sim masonry::generator GTest::gtest_main)
 masonry_set_warnings(sim_tests)
