@@ -1,7 +1,7 @@
 // Bullet module report generator (speed against error):
 //  1. critical thickness t/R of a 20-voussoir semicircular arch under self-weight after formwork
 //     removal, found by bisection for each preset and a sweep of time step x iterations, next
-//     to the wall time per simulated second; theory t/R = 0.1075 (Milankovitch; notes/bullet.md);
+//     to the wall time per simulated second; theory t/R = 0.1075 (Milankovitch; notes/bullet-module.md);
 //  2. wall time per simulated second against block count (barrel vaults of 20 ... 2,000 blocks),
 //     sleeping off and on.
 // Writes benchmarks/results/<machine>/sim_critical_thickness.{json,svg} and sim_scale.json.

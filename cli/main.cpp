@@ -1,4 +1,4 @@
-// masonry: command-line entry. Exit codes: see masonry/generator/errors.h and README.
+// masonry: command-line entry. Exit codes: see generator/core/errors.h, cli/guarded.cpp and README.
 #include <CLI/CLI.hpp>
 #include <iostream>
 

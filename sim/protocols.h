@@ -22,7 +22,7 @@ struct SimSettings {
   double settle_s = 6.0;                   // after removal (>= 30 sqrt(L/g) for verification)
   bool quasi_static_release = true;        // default: formwork taken away before the gravity ramp,
                                            // the slow damped ramp is the release (an infinitely slow
-                                           // strike; notes/bullet.md recipe). false: blocks settle on
+                                           // strike; notes/bullet-module.md recipe). false: blocks settle on
                                            // the formwork wedges, which are then struck (a dynamic
                                            // release: +6 ... +10 % on the arch's critical thickness)
   double collapse_displacement = 0.01;     // a block moving more than this x L = collapse
@@ -49,7 +49,7 @@ struct SimSettings {
 };
 
 /// "screening" (240 Hz, 50 iterations, 2 s ramp) or "reference" (1000 Hz, 20 iterations,
-/// 6 s ramp with damping, 10 s settle; notes/bullet.md's +1.1 % recipe).
+/// 6 s ramp with damping, 10 s settle; notes/bullet-module.md's +1.1 % recipe).
 /// \throws std::invalid_argument for another name.
 SimSettings preset(const std::string& name);
 /// Checks settings (time step > 0, iterations >= 1, friction >= 0, ...). \throws std::invalid_argument.

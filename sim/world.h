@@ -1,5 +1,5 @@
 #pragma once
-// Bullet (double precision) rigid-body world tuned for dry-joint masonry (notes/bullet.md).
+// Bullet (double precision) rigid-body world tuned for dry-joint masonry (notes/bullet-module.md).
 // No Bullet type appears in this header.
 #include <Eigen/Core>
 #include <Eigen/Geometry>

@@ -8,7 +8,7 @@
 namespace masonry::gen {
 
 /// Coulomb friction coefficient μ between any two bodies unless a scene sets
-/// `simulation.friction` (dry stone joints; notes/bullet.md).
+/// `simulation.friction` (dry stone joints; notes/bullet-module.md).
 inline constexpr double kDefaultFriction = 0.8;
 
 struct Block {

@@ -44,7 +44,7 @@ TEST(BestFitGradient, MatchesCentralDifferences) {
   EXPECT_LT(worst, 1e-6);
 }
 
-// notes/tna.md exact oracle: uniform grid, projected loads, paraboloid target -> round-off fit.
+// notes/tna-engine.md exact oracle: uniform grid, projected loads, paraboloid target -> round-off fit.
 TEST(BestFit, ProjectedParaboloidIsExact) {
   FormDiagram f = square_grid(20);
   const auto H = make_expression_field("1 - 0.25*(x^2 + y^2)");
@@ -63,7 +63,7 @@ TEST(BestFit, ProjectedParaboloidIsExact) {
   EXPECT_NEAR(net.w.mean(), o.rho_N_per_m2, 1e-9 * o.rho_N_per_m2);
 }
 
-// notes/tna.md: spherical caps are exactly self-supporting only up to ~51.8° half-angle, so a
+// notes/tna-engine.md: spherical caps are exactly self-supporting only up to ~51.8° half-angle, so a
 // near-hemisphere (89°) cannot be fitted as closely as a 40° cap on the same grid: its best fit
 // stays self-supporting (Err at round-off) but far from the target (measured: RMS 7.7e-4 vs
 // 1.0e-5 of the diagonal, max 1.6e-3 vs 3.0e-5).

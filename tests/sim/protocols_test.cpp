@@ -1,4 +1,4 @@
-// Bullet stability module against physical laws (notes/bullet.md anchors). Tolerances:
+// Bullet stability module against physical laws (notes/bullet-module.md anchors). Tolerances:
 // - incline: Coulomb sliding at tan θ = μ; tested 2° on either side (the band);
 // - tipping: a b/h = 0.25 block under a horizontal acceleration ramp tips at λ = b/h; 10 %
 //   (contact margins and the displacement-based detection delay it slightly);
