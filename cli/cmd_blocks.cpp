@@ -90,9 +90,10 @@ CLI::App* add_blocks_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--out", args->out, "Output folder (created; written atomically)")->required();
   cmd->add_option("--set", args->sets, "Override a scene key (repeatable)");
   cmd->add_option("--thickness", args->thickness, "Shell thickness [m] (default blocks.thickness, else material.thickness)");
-  cmd->add_option("--count", args->count, "Target number of blocks (default blocks.count = 250)");
-  cmd->add_option("--size", args->size, "Block size along the courses [m] (overrides --count)");
-  cmd->add_option("--print-scale", args->print_scale, "Model length / real length for STL and 3MF (e.g. 0.1 for 1:10)");
+  cmd->add_option("--count", args->count, "Target number of blocks (default blocks.count = 250)")->check(CLI::Range(2, 1000000));
+  cmd->add_option("--size", args->size, "Block size along the courses [m] (overrides --count)")->check(CLI::Range(1e-6, 1e6));
+  cmd->add_option("--print-scale", args->print_scale, "Model length / real length for STL and 3MF (e.g. 0.1 for 1:10)")
+      ->check(CLI::Range(1e-6, 1e3));
   cmd->add_option("--formats", args->formats, "Comma list of stl, 3mf, glb, obj (default all)");
   cmd->add_option("--fit-from", args->fit_from, "Reuse the fitted surface (thrust.obj) of a previous fit/blocks output folder");
   cmd->add_flag("--quiet,-q", args->quiet, "No progress on stderr");

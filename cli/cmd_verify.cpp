@@ -24,14 +24,15 @@ int run_verify(const VerifyArgs& a) {
     pattern = verify::LoadPattern::Horizontal;
   } else if (a.load.rfind("point", 0) == 0) {
     pattern = verify::LoadPattern::PointLoad;
-    if (a.load.size() > 6 && a.load[5] == ':') {
-      try {
-        block = std::stoi(a.load.substr(6));
-      } catch (...) {
-        throw InvalidInput("--load " + a.load + ": expected point:BLOCK");
-      }
+    if (a.load != "point") {
+      // point:BLOCK with BLOCK a whole number, nothing else
+      const std::string id = a.load.size() > 6 && a.load[5] == ':' ? a.load.substr(6) : "";
+      if (id.empty() || id.size() > 9 || id.find_first_not_of("0123456789") != std::string::npos)
+        throw InvalidInput("--load " + a.load + ": expected point or point:BLOCK (a block number)");
+      block = std::stoi(id);
     }
-    if (block >= static_cast<int>(sc.assembly.blocks.size())) throw InvalidInput("--load " + a.load + ": block out of range");
+    if (block >= static_cast<int>(sc.assembly.blocks.size())) throw InvalidInput("--load " + a.load + ": block out of range (the assembly has " +
+                                                                         std::to_string(sc.assembly.blocks.size()) + " blocks)");
   } else if (a.load != "none") {
     throw InvalidInput("--load " + a.load + ": expected none, point[:BLOCK] or tilt");
   }

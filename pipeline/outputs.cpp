@@ -24,8 +24,11 @@ std::set<std::string> parse_formats(const std::string& list) {
 }
 
 void write_fit_outputs(gen::AtomicOutputDir& out, const FitStage& fit, bool diagrams) {
-  if (fit.net.z.allFinite()) out.write("thrust.obj", gen::thrust_obj(fit.final_form, fit.net));
+  // a network that left the finite numbers (a diverged fit) has no geometry to write: its report says so
+  const bool finite = fit.net.form.allFinite() && fit.net.z.allFinite() && fit.net.dual.allFinite() && fit.net.w.allFinite();
+  if (fit.net.z.allFinite() && fit.net.form.allFinite()) out.write("thrust.obj", gen::thrust_obj(fit.final_form, fit.net));
   if (diagrams) out.write("diagrams.json", gen::diagrams_json(fit.final_form, fit.pf.topo, fit.net));
+  if (!finite) return;
   out.write("form.svg", gen::form_svg(fit.final_form, fit.pf.topo, fit.net));
   out.write("force.svg", gen::force_svg(fit.final_form, fit.pf.topo, fit.net));
 }

@@ -11,7 +11,8 @@ namespace masonry::pipeline {
 /// Parses "stl,3mf,glb,obj". \throws InvalidInput for another name.
 std::set<std::string> parse_formats(const std::string& list);
 
-/// thrust.obj (when S is finite), form.svg, force.svg; diagrams.json when `diagrams`.
+/// thrust.obj, form.svg, force.svg (each only when its numbers are finite: a diverged fit has
+/// none); diagrams.json when `diagrams` (non-finite numbers as null).
 void write_fit_outputs(gen::AtomicOutputDir& out, const FitStage& fit, bool diagrams);
 /// form_diagram.json, field.svg, form.svg of `masonry form`.
 void write_form_outputs(gen::AtomicOutputDir& out, const FormStage& f);

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "generator/core/errors.h"
+#include "generator/core/json_reader.h"
 #include "generator/tna/metrics.h"
 #include "sim/shell_physics.h"
 
@@ -94,7 +95,11 @@ FitStage run_fit(gen::Scene scene, const FitOptions& fo, const RunOptions& ro) {
   f.max_height_error = (net.z - h).cwiseAbs().maxCoeff() / f.diagonal;
   const Eigen::MatrixX3i T = gen::triangulate_faces(f.final_form, net.form);
   const int refine = fo.hausdorff_refine > 0 ? fo.hausdorff_refine : scene.hausdorff_refine.value_or(kDefaultHausdorffRefine);
-  f.hausdorff = gen::hausdorff_to_target(net.form, net.z, T, *scene.target, refine);
+  try {
+    f.hausdorff = gen::hausdorff_to_target(net.form, net.z, T, *scene.target, refine);
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(scene.path + ": " + e.what());
+  }
   f.time_metrics_s = seconds_since(t0);
   ro.log("Err " + std::to_string(f.max_relative_residual) + ", max angle " + std::to_string(f.max_angle_deg) + " deg, d_H " +
          std::to_string(f.hausdorff.distance / f.diagonal));
@@ -225,6 +230,7 @@ TargetRun run_target(const std::string& text, const std::string& path, const Run
 sim::AssemblyScene load_assembly_scene(const std::string& path, const std::vector<std::string>& sets,
                                        const std::string& without_assembly, const RunOptions& ro) {
   const std::string text = scene_text(path, sets);
+  (void)parse_json(text, path);  // malformed or too deep: say so, not "no assembly"
   if (!sim::has_assembly(text)) throw InvalidInput(path + ": " + without_assembly);
   sim::AssemblyScene sc = sim::parse_assembly_scene(text, path);
   ro.warn(path, sc.warnings);

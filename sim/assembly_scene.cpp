@@ -71,10 +71,10 @@ SimulationSpec read_simulation(const Json& j, const Reader& r) {
 
 bool has_assembly(const std::string& text) {
   try {
-    const Json j = Json::parse(text);
+    const Json j = parse_json(text, "<scene>");
     return j.is_object() && j.contains("assembly");
-  } catch (const Json::exception&) {
-    return false;
+  } catch (const InvalidInput&) {
+    return false;  // the scene's own parser reports the problem
   }
 }
 

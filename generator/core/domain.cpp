@@ -125,6 +125,8 @@ double domain_perimeter(const Domain& d) {
 
 void validate_and_normalise(Domain& domain, const std::string& where) {
   auto check_loop = [&](Polygon2& poly, const std::string& w) {
+    // a closed ring (last point = first, as GeoJSON and many CAD exports write it) is the same polygon
+    if (poly.size() > 3 && poly.front() == poly.back()) poly.pop_back();
     if (poly.size() < 3) throw InvalidInput(w + ": a polygon needs at least 3 points");
     for (size_t i = 0; i < poly.size(); ++i)
       if (!poly[i].allFinite()) throw InvalidInput(w + ": non-finite coordinate at index " + std::to_string(i));

@@ -1,10 +1,41 @@
 #include "generator/core/json_reader.h"
 
 #include <cmath>
+#include <stdexcept>
 
 #include "generator/core/errors.h"
 
 namespace masonry {
+
+nlohmann::json parse_json(const std::string& text, const std::string& where) {
+  using Json = nlohmann::json;
+  bool too_deep = false;
+  const Json::parser_callback_t limit = [&too_deep](int depth, Json::parse_event_t event, Json&) {
+    if ((event == Json::parse_event_t::object_start || event == Json::parse_event_t::array_start) && depth >= kMaxJsonDepth) {
+      too_deep = true;
+      throw std::length_error("depth");
+    }
+    return true;
+  };
+  try {
+    return Json::parse(text, limit);
+  } catch (const std::length_error&) {
+    if (!too_deep) throw;
+    throw InvalidInput(where + ": JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels");
+  } catch (const Json::parse_error& e) {
+    throw InvalidInput(where + ": malformed JSON: " + e.what());
+  } catch (const Json::exception& e) {  // e.g. out_of_range.406: a number beyond the double range
+    throw InvalidInput(where + ": malformed JSON: " + e.what());
+  }
+}
+
+std::string dump_json(const nlohmann::json& j, const std::string& where) {
+  try {
+    return j.dump();
+  } catch (const nlohmann::json::type_error& e) {
+    throw InvalidInput(where + ": a string is not valid UTF-8 (" + e.what() + ")");
+  }
+}
 
 JsonReader::JsonReader(std::string file, std::vector<std::string>* warnings)
     : file_(file.empty() ? std::string("<scene>") : std::move(file)), warnings_(warnings) {}
@@ -14,12 +45,7 @@ void JsonReader::fail(const std::string& path, const std::string& msg) const {
 }
 
 JsonReader::Json JsonReader::parse_object(const std::string& text) const {
-  Json j;
-  try {
-    j = Json::parse(text);
-  } catch (const Json::parse_error& e) {
-    fail("", std::string("malformed JSON: ") + e.what());
-  }
+  Json j = parse_json(text, file_ + ": /");
   if (!j.is_object()) fail("", "a scene must be a JSON object");
   return j;
 }

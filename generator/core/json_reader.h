@@ -12,6 +12,17 @@
 
 namespace masonry {
 
+/// Deepest nesting of objects and arrays accepted in any JSON input (scenes, form-diagram files,
+/// --set values). Scene files need 6; deeper input is refused before it can exhaust the stack.
+inline constexpr int kMaxJsonDepth = 64;
+
+/// Parses JSON text with the depth limit. \throws InvalidInput "<where>: <problem>" for
+/// malformed JSON, numbers out of the double range, or nesting deeper than kMaxJsonDepth.
+nlohmann::json parse_json(const std::string& text, const std::string& where);
+
+/// Serialises JSON; \throws InvalidInput naming `where` for strings that are not valid UTF-8.
+std::string dump_json(const nlohmann::json& j, const std::string& where);
+
 class JsonReader {
  public:
   using Json = nlohmann::json;

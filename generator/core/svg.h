@@ -2,6 +2,7 @@
 // Private: small helpers shared by the SVG writers.
 #include <Eigen/Core>
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <sstream>
 #include <string>
@@ -23,7 +24,7 @@ inline std::string px(double v) {
 inline std::string colour(double t) {
   static const double stops[5][3] = {{0.19, 0.21, 0.58}, {0.17, 0.64, 0.85}, {0.67, 0.85, 0.35},
                                      {0.99, 0.68, 0.18}, {0.65, 0.0, 0.15}};
-  t = std::clamp(t, 0.0, 1.0) * 4.0;
+  t = (std::isfinite(t) ? std::clamp(t, 0.0, 1.0) : 0.5) * 4.0;  // a NaN force: the middle colour
   const int k = std::min(3, static_cast<int>(t));
   const double f = t - k;
   char buf[16];

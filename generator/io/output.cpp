@@ -43,7 +43,7 @@ Eigen::VectorXd horizontal_forces(const TnaTopology& topo, const ThrustNetwork& 
 }
 
 double log_t(double f, double fmin, double fmax) {
-  if (!(fmax > fmin) || f <= 0) return 0.5;
+  if (!(fmax > fmin) || !(f > 0) || !std::isfinite(f)) return 0.5;
   return (std::log(f) - std::log(fmin)) / (std::log(fmax) - std::log(fmin));
 }
 
@@ -51,7 +51,7 @@ std::string edge_lines(const Eigen::MatrixX2d& P, const std::vector<std::array<i
                        const Eigen::VectorXd& force, const Frame& fr, const std::vector<char>* dashed) {
   double fmin = INFINITY, fmax = 0;
   for (Eigen::Index e = 0; e < force.size(); ++e)
-    if (force[e] > 0) fmin = std::min(fmin, force[e]), fmax = std::max(fmax, force[e]);
+    if (force[e] > 0 && std::isfinite(force[e])) fmin = std::min(fmin, force[e]), fmax = std::max(fmax, force[e]);
   std::ostringstream s;
   for (size_t e = 0; e < ab.size(); ++e) {
     const double t = log_t(force[e], fmin, fmax);

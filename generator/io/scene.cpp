@@ -45,6 +45,24 @@ const JsonReader::Schema& schema() {
 
 using Reader = JsonReader;
 
+// Documented input limits (scenes/README.md "Limits").
+constexpr double kMinLength = 1e-6, kMaxLength = 1e6;  ///< [m] sizes and heights of targets
+constexpr double kMaxHeightmapPixels = 16.0 * 1024 * 1024;  ///< decoded heightmap size
+constexpr double kMaxSelfWeight = 1e12;                     ///< [N/m²] density × g × thickness
+
+/// A form-diagram file must have vertices and faces whose indices exist, before anything indexes them.
+void check_form_file(const FormDiagram& f, const std::string& where) {
+  if (f.vertices.rows() < 3 || f.faces.empty()) throw InvalidInput(where + ": no vertices or no faces");
+  if (!f.vertices.allFinite()) throw InvalidInput(where + ": non-finite vertex coordinates");
+  for (size_t i = 0; i < f.faces.size(); ++i) {
+    if (f.faces[i].size() < 3) throw InvalidInput(where + ": face " + std::to_string(i) + " has fewer than 3 vertices");
+    for (int v : f.faces[i])
+      if (v < 0 || v >= f.vertices.rows())
+        throw InvalidInput(where + ": face " + std::to_string(i) + " refers to vertex " + std::to_string(v) + " (the file has " +
+                           std::to_string(f.vertices.rows()) + ")");
+  }
+}
+
 std::string resolve(const std::string& scene_path, const std::string& rel) {
   const fs::path p(rel);
   if (p.is_absolute() || scene_path.empty()) return rel;
@@ -63,6 +81,7 @@ void set_path(Json& root, const std::string& dotted, const Json& value, const st
   std::vector<std::string> parts;
   while (std::getline(ss, part, '.')) parts.push_back(part);
   if (parts.empty()) throw InvalidInput(where + ": --set needs path=value");
+  if (dotted.back() == '.') throw InvalidInput(where + ": --set " + dotted + ": empty path element");  // getline drops it
   for (size_t i = 0; i < parts.size(); ++i) {
     const std::string& k = parts[i];
     if (k.empty()) throw InvalidInput(where + ": --set " + dotted + ": empty path element");
@@ -88,25 +107,24 @@ void set_path(Json& root, const std::string& dotted, const Json& value, const st
 
 std::string apply_overrides(const std::string& text, const std::vector<std::string>& sets, const std::string& where) {
   if (sets.empty()) return text;
-  Json root;
-  try {
-    root = Json::parse(text);
-  } catch (const Json::parse_error& e) {
-    throw InvalidInput(where + ": malformed JSON: " + e.what());
-  }
+  Json root = parse_json(text, where);
   for (const auto& s : sets) {
     const auto eq = s.find('=');
     if (eq == std::string::npos || eq == 0) throw InvalidInput("--set '" + s + "': expected path=value");
     const std::string key = s.substr(0, eq), raw = s.substr(eq + 1);
     Json value;
     try {
-      value = Json::parse(raw);
-    } catch (const Json::parse_error&) {
-      value = raw;  // bare strings need no quotes
+      value = parse_json(raw, "--set " + key);
+    } catch (const InvalidInput& e) {
+      const std::string why = e.what();
+      // a number beyond the double range or too deep a value is an error, anything else that
+      // is not JSON a bare string (bare strings need no quotes)
+      if (why.find("out_of_range") != std::string::npos || why.find("nested deeper") != std::string::npos) throw;
+      value = raw;
     }
     set_path(root, key, value, where);
   }
-  return root.dump();
+  return dump_json(root, "--set");
 }
 
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
@@ -152,8 +170,18 @@ Domain read_target(const Json& j, const Reader& r, Scene& sc) {
     sc.target_source = resolve(sc.path, r.string(t["heightmap"], "/target/heightmap"));
     if (!t.contains("size")) r.fail("/target/size", "missing [size_x, size_y]");
     const Eigen::Vector2d size = r.point(t["size"], "/target/size");
+    for (int k = 0; k < 2; ++k)
+      if (!(size[k] >= kMinLength && size[k] <= kMaxLength))
+        r.fail("/target/size/" + std::to_string(k), "must be in [" + std::to_string(kMinLength) + ", " + std::to_string(kMaxLength) + "] m");
     const double h = t.contains("height") ? r.number(t["height"], "/target/height") : 1.0;
+    if (!(std::abs(h) <= kMaxLength)) r.fail("/target/height", "must be within ±" + std::to_string(kMaxLength) + " m");
     int w = 0, hh = 0, ch = 0;
+    // check the image size before decoding it (a small compressed file can hold a huge image)
+    if (stbi_info(sc.target_source.c_str(), &w, &hh, &ch) && double(w) * double(hh) > kMaxHeightmapPixels)
+      r.fail("/target/heightmap", "image '" + sc.target_source + "' has " + std::to_string(w) + " x " + std::to_string(hh) +
+                                      " pixels (at most " + std::to_string(int(kMaxHeightmapPixels)) + ")");
+    if (w > 0 && hh > 0 && (w < 2 || hh < 2))
+      r.fail("/target/heightmap", "image '" + sc.target_source + "' must be at least 2 x 2 pixels");
     unsigned short* px = stbi_load_16(sc.target_source.c_str(), &w, &hh, &ch, 1);
     if (!px) {
       if (!fs::exists(sc.target_source)) throw IoError(r.file() + ": /target/heightmap: cannot open '" + sc.target_source + "'");
@@ -190,7 +218,8 @@ void read_domain(const Json& j, const Reader& r, const Domain& implied, Scene& s
   } else {
     sc.domain = implied;
   }
-  if (!sc.domain.outer.empty()) validate_and_normalise(sc.domain, r.file() + ": /domain");
+  if (!sc.domain.outer.empty())
+    validate_and_normalise(sc.domain, r.file() + (j.contains("domain") ? ": /domain" : ": /target (the domain it implies)"));
 }
 
 SupportSpec read_support(const Json& e, const std::string& w, const Reader& r, const Domain& domain) {
@@ -335,6 +364,9 @@ void read_fit(const Json& j, const Reader& r, Scene& sc) {
   auto& fo = sc.fit;
   fo.loads = sc.loads;
   fo.rho_N_per_m2 = sc.material.rho();
+  if (!(fo.rho_N_per_m2 <= kMaxSelfWeight))
+    r.fail("/material", "density × gravity × thickness = " + std::to_string(fo.rho_N_per_m2) + " N/m² (at most " +
+                            std::to_string(kMaxSelfWeight) + ")");
   if (!j.contains("fit")) return;
   const Json& f = j["fit"];
   const std::string P = "/fit";
@@ -394,6 +426,7 @@ PreparedForm build_form_diagram(const Scene& sc) {
   const std::string where = (sc.path.empty() ? std::string("<scene>") : sc.path) + ": /form_diagram";
   if (const auto* file = std::get_if<FormFileSpec>(&sc.form)) {
     out.form = read_form_diagram_json(file->path);
+    check_form_file(out.form, sc.path + ": /form_diagram/file: " + file->path);
     bool any = false;
     for (char s : out.form.supported) any = any || s;
     // explicit scene supports are added to the file's own
@@ -415,13 +448,17 @@ PreparedForm build_form_diagram(const Scene& sc) {
   if (sc.target) {
     for (Eigen::Index v = 0; v < out.form.vertices.rows(); ++v) {
       const double h = sc.target->height(out.form.vertices(v, 0), out.form.vertices(v, 1));
-      if (!std::isfinite(h))
-        throw InvalidInput(sc.path + ": /target: height is not finite at (" + std::to_string(out.form.vertices(v, 0)) +
-                           ", " + std::to_string(out.form.vertices(v, 1)) + ")");
+      if (!(std::abs(h) <= kMaxLength))
+        throw InvalidInput(sc.path + ": /target: height " + std::to_string(h) + " at (" + std::to_string(out.form.vertices(v, 0)) +
+                           ", " + std::to_string(out.form.vertices(v, 1)) + ") is not finite or beyond ±" +
+                           std::to_string(kMaxLength) + " m");
       if (out.form.supported[v]) out.form.support_z[v] = h;
     }
   }
   out.topo = prepare_form_diagram(out.form, where);
+  if (out.topo.unsupported.empty() || out.topo.edges.empty())
+    throw InvalidInput(where + ": every vertex of the form diagram is supported (" + std::to_string(out.form.vertices.rows()) +
+                       " vertices): nothing to fit; use a finer form diagram or fewer supports");
   return out;
 }
 

@@ -57,7 +57,7 @@ std::shared_ptr<HeightField> make_expression_field(const std::string& expression
 LoadedMesh load_mesh(const std::string& path, const std::string& where) {
   if (!fs::exists(path)) throw IoError(where + ": cannot open mesh file '" + path + "'");
   Assimp::Importer importer;
-  const aiScene* sc = importer.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
+  const aiScene* sc = importer.ReadFile(path, aiProcess_ValidateDataStructure | aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);  // validate first: a truncated file must not reach the other steps
   if (!sc || !sc->mRootNode || sc->mNumMeshes == 0)
     throw InvalidInput(where + ": cannot read mesh '" + path + "': " + importer.GetErrorString());
   LoadedMesh m;

@@ -6,6 +6,8 @@
 
 #include "generator/tna/metrics.h"
 
+#include "generator/core/errors.h"
+
 namespace masonry::gen {
 namespace {
 
@@ -48,7 +50,10 @@ HausdorffResult hausdorff_to_target(const Eigen::MatrixX2d& V, const Eigen::Vect
     for (int i = 0; i <= k; ++i)
       for (int j = 0; j <= k - i; ++j) {
         const Eigen::Vector2d q = a + (b - a) * (double(i) / k) + (c - a) * (double(j) / k);
-        hp.emplace_back(q.x(), q.y(), target.height(q.x(), q.y()));
+        const double h = target.height(q.x(), q.y());
+        if (!std::isfinite(h))
+          throw InvalidInput("/target: height is not finite at (" + std::to_string(q.x()) + ", " + std::to_string(q.y()) + ")");
+        hp.emplace_back(q.x(), q.y(), h);
       }
     for (int i = 0; i < k; ++i)
       for (int j = 0; j < k - i; ++j) {
