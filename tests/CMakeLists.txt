@@ -12,16 +12,21 @@ add_executable(generator_tests
   generator/form_generate_test.cpp
   generator/tessellation_test.cpp
   generator/export_test.cpp
-  generator/hard_cases_test.cpp)
+  generator/hard_cases_test.cpp
+  generator/scene_test.cpp
+  generator/loads_test.cpp
+  generator/metrics_test.cpp)
 target_include_directories(generator_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(generator_tests PRIVATE ${MASONRY_TEST_DEFS})
 target_link_libraries(generator_tests PRIVATE masonry::generator nlohmann_json::nlohmann_json assimp::assimp TinyGLTF::TinyGLTF GTest::gtest_main)
 masonry_set_warnings(generator_tests)
 gtest_discover_tests(generator_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(sim_tests sim/world_test.cpp sim/protocols_test.cpp sim/shell_physics_test.cpp sim/determinism_test.cpp)
-# masonry::generator only to build shells for the shell-physics tests; sim itself links core only
-target_link_libraries(sim_tests PRIVATE masonry::sim masonry::generator GTest::gtest_main)
+add_executable(sim_tests sim/world_test.cpp sim/protocols_test.cpp sim/shell_physics_test.cpp sim/determinism_test.cpp
+  sim/assemblies_test.cpp sim/recording_io_test.cpp)
+# masonry::generator only to build shells for the shell-physics tests; sim itself links core only.
+# TinyGLTF and stb: recording_io_test reads the GLB and PNG outputs back.
+target_link_libraries(sim_tests PRIVATE masonry::sim masonry::generator TinyGLTF::TinyGLTF stb GTest::gtest_main)
 masonry_set_warnings(sim_tests)
 gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60)
 
