@@ -486,8 +486,6 @@ TEST(SceneOverrides, MalformedOverridesThrow) {
 }
 
 TEST(SceneOverrides, TrailingEmptyPathElementIsMalformed) {
-  GTEST_SKIP() << "code defect: set_path splits with std::getline, which drops a trailing empty element, so "
-                  "'fit.beta.=1' is taken as 'fit.beta=1' (and 'fit.=1' replaces /fit) instead of throwing";
   // "fit.=1" has an empty last path element, like "fit..beta=1" an empty middle one
   const std::string text = minimal().dump();
   for (const char* s : {"fit.=1", "fit.beta.=1"})
