@@ -24,7 +24,7 @@ add_library(masonry::tna ALIAS masonry_tna)
 target_link_libraries(masonry_tna PUBLIC masonry::core PRIVATE SuiteSparse::CHOLMOD CGAL::CGAL)
 
 add_library(masonry_form form/domain_mesh_cgal.cpp form/curvature_cgal.cpp form/flow.cpp form/cross_field.cpp
-                         form/remesh.cpp form/remesh_cgal.cpp form/form_generate.cpp)
+                         form/streamlines.cpp form/remesh.cpp form/remesh_cgal.cpp form/form_generate.cpp)
 add_library(masonry::form ALIAS masonry_form)
 target_link_libraries(masonry_form PUBLIC masonry::core masonry::tna PRIVATE SuiteSparse::CHOLMOD CGAL::CGAL)
 

@@ -5,333 +5,23 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <deque>
 #include <set>
-#include <unordered_map>
 
 #include "generator/core/errors.h"
+#include "generator/form/streamlines.h"
 
 namespace masonry::gen {
 namespace {
 
-std::int64_t ekey(int a, int b) { return (std::int64_t(a) << 32) | std::uint32_t(b); }
+using detail::MeshLocator;
 
-// Point location in the domain mesh: walk from a hint, uniform grid as fallback.
-class Locator {
- public:
-  explicit Locator(const DomainMesh& m) : m_(m) {
-    const Eigen::Index nf = m.F.rows();
-    nbr_.assign(size_t(nf) * 3, -1);
-    std::unordered_map<std::int64_t, int> dir;
-    dir.reserve(size_t(nf) * 3);
-    for (Eigen::Index f = 0; f < nf; ++f)
-      for (int k = 0; k < 3; ++k) dir[ekey(m.F(f, (k + 1) % 3), m.F(f, (k + 2) % 3))] = int(f);
-    for (Eigen::Index f = 0; f < nf; ++f)
-      for (int k = 0; k < 3; ++k) {
-        auto it = dir.find(ekey(m.F(f, (k + 2) % 3), m.F(f, (k + 1) % 3)));
-        if (it != dir.end()) nbr_[size_t(f) * 3 + size_t(k)] = it->second;
-      }
-    lo_ = m.V.colwise().minCoeff().transpose();
-    hi_ = m.V.colwise().maxCoeff().transpose();
-    n_ = std::max(1, int(std::sqrt(double(nf) / 2.0)));
-    cell_ = (hi_ - lo_) / n_ + Eigen::Vector2d::Constant(1e-12);
-    cells_.assign(size_t(n_) * size_t(n_), {});
-    for (Eigen::Index f = 0; f < nf; ++f) {
-      Eigen::Vector2d a = m.V.row(m.F(f, 0)), b = a;
-      for (int k = 1; k < 3; ++k) a = a.cwiseMin(m.V.row(m.F(f, k)).transpose()), b = b.cwiseMax(m.V.row(m.F(f, k)).transpose());
-      const auto [i0, j0] = cell(a);
-      const auto [i1, j1] = cell(b);
-      for (int j = j0; j <= j1; ++j)
-        for (int i = i0; i <= i1; ++i) cells_[size_t(j) * size_t(n_) + size_t(i)].push_back(int(f));
-    }
-  }
-  Eigen::Vector3d bary(int f, const Eigen::Vector2d& p) const {
-    const Eigen::Vector2d a = m_.V.row(m_.F(f, 0)), b = m_.V.row(m_.F(f, 1)), c = m_.V.row(m_.F(f, 2));
-    const double det = (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
-    const double l1 = ((p - a).x() * (c - a).y() - (p - a).y() * (c - a).x()) / det;
-    const double l2 = ((b - a).x() * (p - a).y() - (b - a).y() * (p - a).x()) / det;
-    return {1 - l1 - l2, l1, l2};
-  }
-  // Triangle containing p (or -1); `hint` is updated.
-  int locate(const Eigen::Vector2d& p, int& hint, Eigen::Vector3d* w) const {
-    constexpr double eps = -1e-12;
-    int f = hint;
-    for (int step = 0; f >= 0 && step < 64; ++step) {
-      const Eigen::Vector3d l = bary(f, p);
-      int k;
-      const double mn = l.minCoeff(&k);
-      if (mn >= eps) {
-        hint = f;
-        *w = l;
-        return f;
-      }
-      f = nbr_[size_t(f) * 3 + size_t(k)];
-    }
-    if (p.x() < lo_.x() || p.y() < lo_.y() || p.x() > hi_.x() || p.y() > hi_.y()) return -1;
-    const auto [i, j] = cell(p);
-    for (int g : cells_[size_t(j) * size_t(n_) + size_t(i)]) {
-      const Eigen::Vector3d l = bary(g, p);
-      if (l.minCoeff() >= eps) {
-        hint = g;
-        *w = l;
-        return g;
-      }
-    }
-    return -1;
-  }
-
- private:
-  std::pair<int, int> cell(const Eigen::Vector2d& p) const {
-    const int i = std::clamp(int((p.x() - lo_.x()) / cell_.x()), 0, n_ - 1);
-    const int j = std::clamp(int((p.y() - lo_.y()) / cell_.y()), 0, n_ - 1);
-    return {i, j};
-  }
-  const DomainMesh& m_;
-  std::vector<int> nbr_;
-  Eigen::Vector2d lo_, hi_, cell_;
-  int n_ = 1;
-  std::vector<std::vector<int>> cells_;
-};
-
-struct Sample {
-  Eigen::Vector2d p, dir;
-  int line;
-  double arc;
-  bool curve;
-};
-
-class SampleGrid {
- public:
-  // `sparse`: cells in a hash map (cheap to create for one streamline).
-  SampleGrid(const Eigen::Vector2d& lo, const Eigen::Vector2d& hi, double cell, bool sparse = false)
-      : lo_(lo), cell_(cell), sparse_(sparse) {
-    nx_ = std::max(1, int((hi.x() - lo.x()) / cell) + 1);
-    ny_ = std::max(1, int((hi.y() - lo.y()) / cell) + 1);
-    if (!sparse_) cells_.assign(size_t(nx_) * size_t(ny_), {});
-  }
-  void add(const Sample& s) {
-    if (sparse_) sparse_cells_[index(s.p)].push_back(samples_.size());
-    else cells_[index(s.p)].push_back(samples_.size());
-    samples_.push_back(s);
-  }
-  // No sample within r that is parallel to dir (within 45°, 30° for curves), ignoring samples
-  // of `line` closer than `gap` in arc length.
-  bool clear(const Eigen::Vector2d& p, const Eigen::Vector2d& dir, double r, int line, double arc, double gap) const {
-    const int ci = std::clamp(int((p.x() - lo_.x()) / cell_), 0, nx_ - 1), cj = std::clamp(int((p.y() - lo_.y()) / cell_), 0, ny_ - 1);
-    const int reach = int(std::ceil(r / cell_));
-    for (int j = std::max(0, cj - reach); j <= std::min(ny_ - 1, cj + reach); ++j)
-      for (int i = std::max(0, ci - reach); i <= std::min(nx_ - 1, ci + reach); ++i)
-        for (size_t k : cell_list(size_t(j) * size_t(nx_) + size_t(i))) {
-          const Sample& s = samples_[k];
-          if ((s.p - p).squaredNorm() >= r * r) continue;
-          if (s.line == line && std::abs(s.arc - arc) < gap) continue;
-          const double c = std::abs(s.dir.dot(dir));
-          if (c > (s.curve ? 0.866 : 0.7071)) return false;
-        }
-    return true;
-  }
-
- private:
-  size_t index(const Eigen::Vector2d& p) const {
-    const int i = std::clamp(int((p.x() - lo_.x()) / cell_), 0, nx_ - 1), j = std::clamp(int((p.y() - lo_.y()) / cell_), 0, ny_ - 1);
-    return size_t(j) * size_t(nx_) + size_t(i);
-  }
-  const std::vector<size_t>& cell_list(size_t c) const {
-    static const std::vector<size_t> empty;
-    if (!sparse_) return cells_[c];
-    auto it = sparse_cells_.find(c);
-    return it == sparse_cells_.end() ? empty : it->second;
-  }
-  Eigen::Vector2d lo_;
-  double cell_;
-  bool sparse_ = false;
-  int nx_ = 1, ny_ = 1;
-  std::vector<std::vector<size_t>> cells_;
-  std::unordered_map<size_t, std::vector<size_t>> sparse_cells_;
-  std::vector<Sample> samples_;
-};
-
-struct Tracer {
-  const DomainMesh& mesh;
-  const CrossField& field;
-  const Domain& domain;
-  const RemeshOptions& o;
-  const Locator& loc;
-  double d;
-
-  // Cross direction at p closest to `ref`; false outside the mesh or near a cone.
-  bool direction(const Eigen::Vector2d& p, const Eigen::Vector2d& ref, int& hint, Eigen::Vector2d* out,
-                 double min_mag) const {
-    Eigen::Vector3d w;
-    const int t = loc.locate(p, hint, &w);
-    if (t < 0) return false;
-    double a;
-    const double mag = interpolate_cross(mesh, field, t, w, &a);
-    if (mag < min_mag) return false;
-    Eigen::Vector2d best(std::cos(a), std::sin(a));
-    double bd = best.dot(ref);
-    for (int k = 1; k < 4; ++k) {
-      const Eigen::Vector2d c(std::cos(a + k * M_PI / 2), std::sin(a + k * M_PI / 2));
-      if (c.dot(ref) > bd) bd = c.dot(ref), best = c;
-    }
-    *out = best;
-    return true;
-  }
-  bool inside(const Eigen::Vector2d& p, int& hint) const {
-    Eigen::Vector3d w;
-    return loc.locate(p, hint, &w) >= 0;
-  }
-
-  // One half of a streamline from `seed` along `dir0`; `own` holds this line's samples so far
-  // (the line must not run along itself).
-  std::vector<Eigen::Vector2d> half(const Eigen::Vector2d& seed, const Eigen::Vector2d& dir0, const SampleGrid& g,
-                                    SampleGrid& own, int line, double arc0, double sign, bool forced_start) const {
-    std::vector<Eigen::Vector2d> pts;
-    Eigen::Vector2d p = seed, dir = dir0;
-    int hint = 0;
-    if (!inside(p, hint)) return pts;
-    const double h = o.step * d;
-    const double stop = o.stop_separation * d;
-    const int max_steps = int(200.0 * (mesh.V.colwise().maxCoeff() - mesh.V.colwise().minCoeff()).norm() / d / o.step);
-    double arc = arc0;
-    for (int s = 0; s < max_steps; ++s) {
-      Eigen::Vector2d k1, k2;
-      int hh = hint;
-      if (!direction(p, dir, hh, &k1, o.singular_stop)) break;
-      const Eigen::Vector2d mid = p + 0.5 * h * k1;
-      int hm = hh;
-      Eigen::Vector2d q;
-      if (!direction(mid, k1, hm, &k2, o.singular_stop)) {
-        if (!inside(mid, hm)) k2 = k1;
-        else break;
-      }
-      q = p + h * k2;
-      int hq = hm;
-      if (!inside(q, hq)) {  // leave the domain: end just beyond the boundary crossing
-        double lo = 0, hi = 1;
-        for (int it = 0; it < 30; ++it) {
-          const double m = 0.5 * (lo + hi);
-          int hb = hh;
-          (inside(p + m * (q - p), hb) ? lo : hi) = m;
-        }
-        pts.push_back(p + hi * (q - p) + 0.02 * d * k2);
-        break;
-      }
-      arc += sign * h;
-      const bool near_start = forced_start && std::abs(arc - arc0) < stop;
-      if (!near_start && !g.clear(q, k2, stop, line, arc, 3.0 * d)) break;
-      if (!own.clear(q, k2, stop, line, arc, 3.0 * d)) break;
-      own.add({q, k2, line, arc, false});
-      pts.push_back(q);
-      p = q;
-      dir = k2;
-      hint = hq;
-    }
-    return pts;
-  }
-};
-
-double polyline_length(const Polyline2& l) {
-  double s = 0;
-  for (size_t i = 1; i < l.size(); ++i) s += (l[i] - l[i - 1]).norm();
-  return s;
-}
-
-struct Seed {
-  Eigen::Vector2d p, dir;
-  bool forced;
-};
-
-std::vector<Polyline2> trace_streamlines(const DomainMesh& mesh, const CrossField& field, const Domain& domain,
-                                         const RemeshCurves& curves, const RemeshOptions& o, const Locator& loc,
-                                         double d) {
-  const Eigen::Vector2d lo = mesh.V.colwise().minCoeff().transpose(), hi = mesh.V.colwise().maxCoeff().transpose();
-  SampleGrid grid(lo, hi, std::max(d * 0.5, 1e-12));
-  Tracer tr{mesh, field, domain, o, loc, d};
-  std::deque<Seed> queue;
-  int curve_id = -1;
-  // Boundary loops and curves: samples (with their tangents) and seeds on both sides.
-  auto add_curve = [&](const Polyline2& pts, bool closed) {
-    const int id = curve_id--;
-    double arc = 0;
-    const size_t ne = closed ? pts.size() : pts.size() - 1;
-    for (size_t i = 0; i < ne; ++i) {
-      const Eigen::Vector2d a = pts[i], b = pts[(i + 1) % pts.size()];
-      const double len = (b - a).norm();
-      if (len <= 0) continue;
-      const Eigen::Vector2d t = (b - a) / len, n(-t.y(), t.x());
-      const int ns = std::max(1, int(std::ceil(len / (0.25 * d))));
-      for (int k = 0; k < ns; ++k) grid.add({a + (b - a) * (double(k) / ns), t, id, arc + len * k / ns, true});
-      const int nseed = std::max(1, int(std::lround(len / d)));
-      for (int k = 0; k <= nseed; ++k) {
-        if (k == nseed && (closed || i + 1 < ne)) continue;
-        const Eigen::Vector2d q = a + (b - a) * (double(k) / nseed);
-        for (double side : {1.0, -1.0}) {
-          queue.push_back({q + side * 1e-6 * d * n, side * n, false});
-          queue.push_back({q + side * d * n, t, false});
-        }
-      }
-      arc += len;
-    }
-    if (!closed) grid.add({pts.back(), (pts.back() - pts[pts.size() - 2]).normalized(), id, arc, true});
-  };
-  add_curve(domain.outer, true);
-  for (const auto& h : domain.holes) add_curve(h, true);
-  for (const auto& c : curves.polylines)
-    if (c.size() >= 2) add_curve(c, false);
-  for (const auto& p : curves.points) {
-    int hint = 0;
-    Eigen::Vector2d dir;
-    if (!tr.direction(p, Eigen::Vector2d(1, 0), hint, &dir, 0.0)) continue;
-    for (int k = 0; k < 4; ++k) {
-      queue.push_front({p, dir, true});
-      dir = Eigen::Vector2d(-dir.y(), dir.x());
-    }
-  }
-  std::vector<Polyline2> lines;
-  const double seed_r = o.seed_separation * d;
-  int line_id = 0;
-  while (!queue.empty()) {
-    Seed s = queue.front();
-    queue.pop_front();
-    int hint = 0;
-    Eigen::Vector2d dir;
-    if (!tr.direction(s.p, s.dir, hint, &dir, o.singular_stop)) continue;
-    if (!s.forced && !grid.clear(s.p, dir, seed_r, -1000000, 0, 0)) continue;
-    const int id = line_id++;
-    SampleGrid own(lo, hi, std::max(d * 0.5, 1e-12), true);
-    own.add({s.p, dir, id, 0.0, false});
-    std::vector<Eigen::Vector2d> fwd = tr.half(s.p, dir, grid, own, id, 0.0, 1.0, s.forced);
-    std::vector<Eigen::Vector2d> bwd =
-        s.forced ? std::vector<Eigen::Vector2d>{} : tr.half(s.p, -dir, grid, own, id, 0.0, -1.0, false);
-    Polyline2 line(bwd.rbegin(), bwd.rend());
-    line.push_back(s.p);
-    line.insert(line.end(), fwd.begin(), fwd.end());
-    if (line.size() < 2 || (!s.forced && polyline_length(line) < d)) continue;
-    double arc = -o.step * d * double(bwd.size());
-    double next_seed = 0;
-    for (size_t i = 0; i < line.size(); ++i) {
-      const Eigen::Vector2d t = (line[std::min(i + 1, line.size() - 1)] - line[i == 0 ? 0 : i - 1]).normalized();
-      grid.add({line[i], t, id, arc, false});
-      if (i == 0 || arc >= next_seed) {
-        const Eigen::Vector2d n(-t.y(), t.x());
-        queue.push_back({line[i] + d * n, t, false});
-        queue.push_back({line[i] - d * n, t, false});
-        queue.push_back({line[i], n, false});
-        next_seed = arc + d;
-      }
-      if (i + 1 < line.size()) arc += (line[i + 1] - line[i]).norm();
-    }
-    lines.push_back(std::move(line));
-  }
-  return lines;
-}
+constexpr double kOnCurve = 1e-9;  // × d: a vertex on a domain corner, the boundary, a curve or a point
 
 double angle_deg(const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
   return std::atan2(std::abs(a.x() * b.y() - a.y() * b.x()), a.dot(b)) * 180.0 / M_PI;
 }
 
-RemeshMetrics graph_metrics(const FormDiagram& f, const DomainMesh& mesh, const CrossField& field, const Locator& loc,
+RemeshMetrics graph_metrics(const FormDiagram& f, const DomainMesh& mesh, const CrossField& field, const MeshLocator& loc,
                             double d, const std::vector<Eigen::Vector2d>& corners) {
   RemeshMetrics m;
   const int n = int(f.vertices.rows());
@@ -369,7 +59,7 @@ RemeshMetrics graph_metrics(const FormDiagram& f, const DomainMesh& mesh, const 
   }
   for (int v = 0; v < n; ++v) {
     bool corner = false;
-    for (const auto& c : corners) corner = corner || (c - f.vertices.row(v).transpose()).norm() < 1e-9 * d;
+    for (const auto& c : corners) corner = corner || (c - f.vertices.row(v).transpose()).norm() < kOnCurve * d;
     if (corner) continue;
     if (boundary[size_t(v)] ? valence[size_t(v)] != 3 : valence[size_t(v)] != 4) ++m.irregular_vertices;
   }
@@ -394,13 +84,22 @@ RemeshMetrics graph_metrics(const FormDiagram& f, const DomainMesh& mesh, const 
   return m;
 }
 
-// Interior vertices of valence 3 with two nearly collinear edges (T-junctions left where a
-// streamline was trimmed) force zero thrust in their stem. Moving each towards the centroid of
-// its neighbours turns it into a Y that can carry compression in all three edges. Boundary,
-// curve and point vertices stay. Returns the number of vertices moved (validity is checked by
-// the caller; the move is halved until the graph is valid, or undone).
-int relax_t_junctions(FormDiagram& f, const Domain& domain, const RemeshCurves& curves, double d,
-                      double collinear_deg = 20.0) {
+// Vertices the relaxation must not move: on the boundary, a constraint curve or a point support.
+bool fixed_vertex(const Eigen::Vector2d& p, const Domain& domain, const RemeshCurves& curves, double tol) {
+  if (boundary_distance(domain.outer, p) <= tol) return true;
+  for (const auto& h : domain.holes)
+    if (boundary_distance(h, p) <= tol) return true;
+  for (const auto& c : curves.polylines)
+    if (c.size() >= 2 && polyline_distance(c, p) <= tol) return true;
+  for (const auto& q : curves.points)
+    if ((q - p).norm() <= tol) return true;
+  return false;
+}
+
+// Interior vertices of valence 3 with two edges within `collinear_deg` of collinear: each
+// gets the centroid of its neighbours as target. Returns their number.
+int t_junction_targets(const FormDiagram& f, const Domain& domain, const RemeshCurves& curves, double d,
+                       double collinear_deg, Eigen::MatrixX2d& target) {
   const int n = int(f.vertices.rows());
   std::vector<std::set<int>> adj(static_cast<size_t>(n));
   for (const auto& face : f.faces)
@@ -408,24 +107,14 @@ int relax_t_junctions(FormDiagram& f, const Domain& domain, const RemeshCurves& 
       const int a = face[k], b = face[(k + 1) % face.size()];
       adj[size_t(a)].insert(b), adj[size_t(b)].insert(a);
     }
-  const double tol = 1e-9 * d;
-  auto fixed = [&](const Eigen::Vector2d& p) {
-    if (boundary_distance(domain.outer, p) <= tol) return true;
-    for (const auto& h : domain.holes)
-      if (boundary_distance(h, p) <= tol) return true;
-    for (const auto& c : curves.polylines)
-      if (c.size() >= 2 && polyline_distance(c, p) <= tol) return true;
-    for (const auto& q : curves.points)
-      if ((q - p).norm() <= tol) return true;
-    return false;
-  };
+  const double tol = kOnCurve * d;
   const double cos_lim = std::cos((180.0 - collinear_deg) * M_PI / 180.0);
-  Eigen::MatrixX2d target = f.vertices;
+  target = f.vertices;
   int moved = 0;
   for (int v = 0; v < n; ++v) {
     if (adj[size_t(v)].size() != 3) continue;
     const Eigen::Vector2d p = f.vertices.row(v);
-    if (fixed(p)) continue;
+    if (fixed_vertex(p, domain, curves, tol)) continue;
     std::vector<Eigen::Vector2d> e;
     Eigen::Vector2d c = Eigen::Vector2d::Zero();
     for (int u : adj[size_t(v)]) e.push_back((f.vertices.row(u).transpose() - p).normalized()), c += f.vertices.row(u).transpose();
@@ -436,9 +125,22 @@ int relax_t_junctions(FormDiagram& f, const Domain& domain, const RemeshCurves& 
     target.row(v) = c / 3.0;
     ++moved;
   }
+  return moved;
+}
+
+// Interior vertices of valence 3 with two nearly collinear edges (T-junctions left where a
+// streamline was trimmed) force zero thrust in their stem. Moving each towards the centroid of
+// its neighbours turns it into a Y that can carry compression in all three edges. Boundary,
+// curve and point vertices stay. The move (o.t_junction_move of the way) is halved once if the
+// graph becomes invalid, then undone. Returns the number of vertices moved.
+int relax_t_junctions(FormDiagram& f, const Domain& domain, const RemeshCurves& curves, double d,
+                      const RemeshOptions& o) {
+  const int n = int(f.vertices.rows());
+  Eigen::MatrixX2d target;
+  const int moved = t_junction_targets(f, domain, curves, d, o.t_junction_collinear_deg, target);
   if (!moved) return 0;
   const Eigen::MatrixX2d orig = f.vertices;
-  for (double lambda : {0.3, 0.15}) {  // a kink of ~11° (6°) at each former T
+  for (double lambda : {o.t_junction_move, 0.5 * o.t_junction_move}) {  // a kink of ~11° (6°) at each former T
     f.vertices = orig + lambda * (target - orig);
     FormDiagram check = f;
     check.supported.assign(size_t(n), 1);  // validity of the embedding only
@@ -452,16 +154,47 @@ int relax_t_junctions(FormDiagram& f, const Domain& domain, const RemeshCurves& 
   return 0;
 }
 
+// Quad grid of spacing d: V ≈ A/d² + P/(2d), solved for d at V = N.
+double spacing_for_vertex_count(const Domain& domain, int N) {
+  const double A = domain_area(domain), P = domain_perimeter(domain);
+  return (0.5 * P + std::sqrt(0.25 * P * P + 4.0 * N * A)) / (2.0 * N);
+}
+
+// The counters of an accepted attempt (the geometry metrics come once, at the end).
+RemeshMetrics attempt_metrics(const detail::GraphExtraction& g, size_t streamlines, double d) {
+  RemeshMetrics m;
+  m.crossings = g.crossings;
+  m.dangling_removed = g.dangling_removed;
+  m.faces_merged = g.faces_merged;
+  m.bends_kept = g.bends_kept;
+  m.streamlines = int(streamlines);
+  m.spacing = d;
+  return m;
+}
+
+// Bracketing search on the spacing d. V ~ d^-2: scale by sqrt(V/N) until the target is
+// bracketed, then bisect (the count is quantised on near-regular domains, so the secant alone
+// can oscillate).
+struct SpacingSearch {
+  double d_dense = 0.0, d_sparse = std::numeric_limits<double>::infinity();
+  double next(double d, int nv, int N) {
+    if (nv > N) d_dense = std::max(d_dense, d);
+    else d_sparse = std::min(d_sparse, d);
+    if (d_dense > 0 && std::isfinite(d_sparse)) return std::sqrt(d_dense * d_sparse);
+    return d * std::pow(double(nv) / N, 0.5);
+  }
+};
+
 }  // namespace
 
 RemeshResult remesh_field_aligned(const DomainMesh& mesh, const CrossField& field, const Domain& domain,
                                   const RemeshCurves& curves, const RemeshOptions& o, const std::string& where) {
-  const auto t0 = std::chrono::steady_clock::now();
-  const Locator loc(mesh);
-  const double A = domain_area(domain), P = domain_perimeter(domain);
+  using Clock = std::chrono::steady_clock;
+  auto seconds = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
+  const auto t0 = Clock::now();
+  const MeshLocator loc(mesh);
   const int N = std::max(4, o.target_vertices);
-  // Quad grid of spacing d: V ≈ A/d² + P/(2d).
-  double d = o.spacing > 0 ? o.spacing : (0.5 * P + std::sqrt(0.25 * P * P + 4.0 * N * A)) / (2.0 * N);
+  double d = o.spacing > 0 ? o.spacing : spacing_for_vertex_count(domain, N);
   std::vector<Eigen::Vector2d> corners(domain.outer.begin(), domain.outer.end());
   for (const auto& h : domain.holes) corners.insert(corners.end(), h.begin(), h.end());
   RemeshResult best;
@@ -469,20 +202,19 @@ RemeshResult remesh_field_aligned(const DomainMesh& mesh, const CrossField& fiel
   std::string failure;
   double t_trace = 0, t_arr = 0;
   int attempts = 0;
-  double d_dense = 0.0, d_sparse = std::numeric_limits<double>::infinity();
+  SpacingSearch search;
   for (int attempt = 0; attempt < std::max(1, o.max_attempts); ++attempt) {
     ++attempts;
-    const auto ta = std::chrono::steady_clock::now();
-    std::vector<Polyline2> lines = trace_streamlines(mesh, field, domain, curves, o, loc, d);
-    const auto tb = std::chrono::steady_clock::now();
-    detail::GraphExtraction g =
-        detail::extract_planar_graph(domain, lines, curves.polylines, curves.points, d, o.min_face_area, o.bend_keep_deg);
-    const auto tc = std::chrono::steady_clock::now();
-    t_trace += std::chrono::duration<double>(tb - ta).count();
-    t_arr += std::chrono::duration<double>(tc - tb).count();
+    const auto ta = Clock::now();
+    std::vector<Polyline2> lines = detail::trace_streamlines(mesh, field, domain, curves, o, loc, d);
+    const auto tb = Clock::now();
+    detail::GraphExtraction g = detail::extract_planar_graph(domain, lines, curves.polylines, curves.points, d, o);
+    const auto tc = Clock::now();
+    t_trace += seconds(ta, tb);
+    t_arr += seconds(tb, tc);
     if (!g.ok) {
       failure = g.failure;
-      d *= 0.85;
+      d *= o.failure_shrink;
       continue;
     }
     const int nv = int(g.form.vertices.rows());
@@ -491,27 +223,16 @@ RemeshResult remesh_field_aligned(const DomainMesh& mesh, const CrossField& fiel
     if (err < best_err) {
       best_err = err;
       best.form = std::move(g.form);
-      best.metrics = RemeshMetrics{};
-      best.metrics.crossings = g.crossings;
-      best.metrics.dangling_removed = g.dangling_removed;
-      best.metrics.faces_merged = g.faces_merged;
-      best.metrics.bends_kept = g.bends_kept;
-      best.metrics.streamlines = int(lines.size());
-      best.metrics.spacing = d;
+      best.metrics = attempt_metrics(g, lines.size(), d);
       best.streamlines = std::move(lines);
     }
     if (o.spacing > 0 || err <= o.tolerance) break;
-    // V ~ d^-2: scale by sqrt(V/N) until the target is bracketed, then bisect (the count is
-    // quantised on near-regular domains, so the secant alone can oscillate).
-    if (nv > N) d_dense = std::max(d_dense, d);
-    else d_sparse = std::min(d_sparse, d);
-    if (d_dense > 0 && std::isfinite(d_sparse)) d = std::sqrt(d_dense * d_sparse);
-    else d *= std::pow(double(nv) / N, 0.5);
+    d = search.next(d, nv, N);
   }
   if (!std::isfinite(best_err))
     throw InvalidInput(where + ": no valid form diagram at this resolution (" + failure +
                        "); the domain may be too thin for the requested vertex count");
-  const int relaxed = relax_t_junctions(best.form, domain, curves, best.metrics.spacing);
+  const int relaxed = relax_t_junctions(best.form, domain, curves, best.metrics.spacing, o);
   RemeshMetrics m = graph_metrics(best.form, mesh, field, loc, best.metrics.spacing, corners);
   m.t_junctions_relaxed = relaxed;
   m.crossings = best.metrics.crossings;
@@ -523,7 +244,7 @@ RemeshResult remesh_field_aligned(const DomainMesh& mesh, const CrossField& fiel
   m.attempts = attempts;
   m.time_trace_s = t_trace;
   m.time_arrangement_s = t_arr;
-  m.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  m.time_s = seconds(t0, Clock::now());
   best.metrics = m;
   return best;
 }

@@ -7,7 +7,8 @@
 // removed, faces below a minimum area merged, degree-2 vertices dropped (kept at domain
 // corners, curve ends and bends), chains straightened and re-checked for crossings. Boundary
 // and curve chains therefore lie exactly on the input polylines. The spacing is adjusted
-// until the vertex count is within the tolerance of the target.
+// until the vertex count is within the tolerance of the target. Tracing: streamlines.h;
+// arrangement and cleanup: remesh_cgal.cpp.
 #include <Eigen/Core>
 #include <map>
 #include <string>
@@ -30,6 +31,20 @@ struct RemeshOptions {
   double singular_stop = 0.3;   ///< stop where |interpolated u| drops below this (cones)
   double min_face_area = 0.15;  ///< faces below this × d² are merged into a neighbour
   double bend_keep_deg = 25.0;  ///< degree-2 vertices turning more than this are kept
+  // Streamline tracing (all lengths relative to d).
+  double curve_sample_spacing = 0.25;  ///< boundary and curve tangents are sampled every this × d
+  double min_streamline_length = 1.0;  ///< shorter streamlines are discarded (× d; point-support lines kept)
+  double self_gap = 3.0;        ///< a streamline ignores its own samples within this × d of arc length
+  double boundary_overshoot = 0.02;  ///< a streamline leaving Ω ends this × d beyond the boundary
+  double parallel_cos = 0.7071;      ///< |cos| above which a streamline sample counts as parallel (45°)
+  double curve_parallel_cos = 0.866; ///< the same for boundary and curve samples (30°)
+  // Planar graph and spacing search.
+  double simplify_tolerance = 0.01;  ///< streamlines are simplified to this × d before the arrangement
+  int max_straighten_iterations = 200;  ///< rounds of chain straightening and crossing fixes
+  double failure_shrink = 0.85; ///< spacing factor after an attempt that gave no valid graph
+  // T-junction relaxation of the accepted graph.
+  double t_junction_collinear_deg = 20.0;  ///< two edges within this of collinear make a valence-3 vertex a T
+  double t_junction_move = 0.3; ///< fraction of the way to the neighbours' centroid (halved once if invalid)
 };
 
 struct AlignmentStats {
@@ -81,10 +96,11 @@ struct GraphExtraction {
   bool ok = false;
   std::string failure;
 };
+/// Uses options.min_face_area, bend_keep_deg, simplify_tolerance and max_straighten_iterations.
 GraphExtraction extract_planar_graph(const Domain& domain, const std::vector<Polyline2>& lines,
                                      const std::vector<Polyline2>& keep_curves,
                                      const std::vector<Eigen::Vector2d>& keep_points, double spacing,
-                                     double min_face_area_rel, double bend_keep_deg);
+                                     const RemeshOptions& options);
 }  // namespace detail
 
 }  // namespace masonry::gen
