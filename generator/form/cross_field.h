@@ -30,6 +30,7 @@ struct CrossFieldOptions {
   double mbo_tau = 0.0;      ///< diffusion time [m²]; 0 = 0.5 h² with h = `spacing`
   double spacing = 0.0;      ///< output edge length h [m] (sets τ)
   bool miq_refine = true;    ///< re-solve the paper's per-face energy with jumps fixed
+  int miq_rounds = 4;        ///< at most this many re-solves (each re-fixes the jumps; stops when f stops falling)
 };
 
 struct Singularity {
