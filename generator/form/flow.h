@@ -17,6 +17,20 @@ struct FlowOptions {
   bool creases = true;             ///< detect creases, constrain the mesh and the field
   double crease_angle_deg = 10.0;  ///< dihedral angle of the lifted target above which an edge is sharp
   int crease_probe_vertices = 4000;  ///< size of the coarse lifted mesh that finds crease candidates
+  // Crease detection details; h = mean edge length of the probe mesh.
+  double crease_probe_angle_factor = 0.5;  ///< probe-mesh edges above this × crease_angle_deg are candidates
+  double crease_min_band_length = 2.0;     ///< candidate bands shorter than this × h are ignored
+  double crease_profile_halfwidth = 2.0;   ///< height profiles across a band span ± this × h
+  int crease_profile_samples = 41;         ///< samples per profile
+  int crease_min_profile_samples = 9;      ///< profiles with fewer samples inside Ω are skipped
+  double crease_hinge_ratio = 0.25;        ///< a kink: hinge residual below this × parabola residual
+  double crease_max_offset = 0.95;         ///< the kink lies within this × the profile half-width
+  double crease_end_reach = 1.5;           ///< ends within this × max(min_spacing, h) of the boundary are extended
+  double crease_end_gap = 0.05;            ///< ... to this × h short of it (CGAL's mesher needs the gap)
+  double crease_boundary_clearance = 0.04; ///< crease samples closer than this × h to the boundary are dropped
+  double crease_simplify_tolerance = 0.05; ///< Douglas–Peucker tolerance of the crease polyline × h
+  double crease_near_boundary_distance = 0.5;  ///< × min_spacing: a crease sample this close is near the boundary
+  double crease_near_boundary_fraction = 0.5;  ///< creases with more than this fraction of samples near it are dropped
   bool anticlastic = true;         ///< soft alignment to the minimal-curvature direction where K < 0
   double alpha = 0.5;              ///< paper §4.2: E = (1-α) E_smooth + α E_soft
   double omega = 0.05;             ///< paper §4.2: per-sample weight of the soft term
@@ -41,8 +55,9 @@ struct CreaseDetection {
 /// polyline per connected band, each sample moved onto the kink by a hinge fit of the height
 /// profile across it (accepted when the hinge explains the profile better than a parabola
 /// and the dihedral exceeds the threshold). Creases shorter than `min_length`, or running
-/// within `min_spacing` of the boundary, are dropped with a warning; ends within
-/// `min_spacing` of the boundary are extended onto it.
+/// along the boundary (more than crease_near_boundary_fraction of them within
+/// crease_near_boundary_distance × `min_spacing`), are dropped with a warning; ends within
+/// crease_end_reach × max(`min_spacing`, h) of the boundary are extended to just short of it.
 CreaseDetection detect_creases(const Domain& domain, const HeightField& target, const FlowOptions& options,
                                double min_length, double min_spacing);
 
