@@ -19,6 +19,13 @@ struct DomainMeshOptions {
   /// CGAL Delaunay_mesh_size_criteria_2 shape bound B = 1/(4 sin² θ_min); 0.125 → θ_min ≈ 20.7°
   /// (the largest bound for which Ruppert-type refinement terminates).
   double shape_bound = 0.125;
+  // Size-bound search (V = vertex count, N = min_vertices).
+  double size_factor = 1.05;       ///< first size bound: this × the edge of 2N equilateral triangles covering Ω
+  int max_refine_passes = 8;       ///< passes that may shrink the bound while V < N
+  double refine_shrink = 0.98;     ///< shrinking multiplies the bound by sqrt(V/N) × this
+  double max_vertices_factor = 1.3;  ///< V above this × N is too fine ...
+  int max_coarsen_passes = 2;      ///< ... and the bound is grown during the first this many passes
+  double coarsen_target = 1.1;     ///< growing multiplies the bound by sqrt(V/(this × N))
 };
 
 /// Labels of constrained edges and vertices.
