@@ -2,9 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <map>
-#include <nlohmann/json.hpp>
 #include <numeric>
 #include <queue>
 #include <set>
@@ -13,8 +11,6 @@
 
 namespace masonry::gen {
 namespace {
-
-using Json = nlohmann::json;
 
 double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
 
@@ -96,78 +92,7 @@ void check_no_crossings(const Eigen::MatrixX2d& V, const std::vector<std::array<
       }
 }
 
-template <class T>
-T get_field(const Json& j, const std::string& key, const std::string& where) {
-  if (!j.contains(key)) throw InvalidInput(where + ": missing key '" + key + "'");
-  try {
-    return j.at(key).get<T>();
-  } catch (const Json::exception& e) {
-    throw InvalidInput(where + ": /" + key + ": wrong type (" + e.what() + ")");
-  }
-}
-
 }  // namespace
-
-FormDiagram read_form_diagram_json(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw IoError(path + ": cannot open form diagram file");
-  Json j;
-  try {
-    j = Json::parse(in);
-  } catch (const Json::parse_error& e) {
-    throw InvalidInput(path + ": malformed JSON: " + e.what());
-  }
-  if (!j.is_object()) throw InvalidInput(path + ": form diagram must be a JSON object");
-  const auto verts = get_field<std::vector<std::vector<double>>>(j, "vertices", path);
-  const auto faces = get_field<std::vector<std::vector<int>>>(j, "faces", path);
-  FormDiagram f;
-  const int n = static_cast<int>(verts.size());
-  f.vertices.resize(n, 2);
-  f.support_z = Eigen::VectorXd::Zero(n);
-  for (int i = 0; i < n; ++i) {
-    if (verts[i].size() < 2 || verts[i].size() > 3)
-      throw InvalidInput(path + ": /vertices/" + std::to_string(i) + ": expected [x, y] or [x, y, z]");
-    f.vertices(i, 0) = verts[i][0];
-    f.vertices(i, 1) = verts[i][1];
-    if (verts[i].size() == 3) f.support_z[i] = verts[i][2];
-    if (!std::isfinite(verts[i][0]) || !std::isfinite(verts[i][1]) || !std::isfinite(f.support_z[i]))
-      throw InvalidInput(path + ": /vertices/" + std::to_string(i) + ": non-finite coordinate");
-  }
-  f.faces = faces;
-  f.face_loaded.assign(faces.size(), 1);
-  f.supported.assign(n, 0);
-  f.pinned.assign(n, 0);
-  f.load_factor = Eigen::VectorXd::Ones(n);
-  auto index_list = [&](const char* key, int limit) {
-    std::vector<int> v;
-    if (j.contains(key)) v = get_field<std::vector<int>>(j, key, path);
-    for (int x : v)
-      if (x < 0 || x >= limit) throw InvalidInput(path + ": /" + key + ": index " + std::to_string(x) + " out of range");
-    return v;
-  };
-  for (int s : index_list("supports", n)) f.supported[s] = f.pinned[s] = 1;
-  for (int s : index_list("fixed", n)) f.pinned[s] = 1;
-  for (int u : index_list("unloaded_faces", static_cast<int>(faces.size()))) f.face_loaded[u] = 0;
-  // A prepared diagram closes each unsupported boundary run with an unloaded face (often a
-  // degenerate, zero-area polygon on a straight run). Those faces are TNA bookkeeping, not
-  // geometry: they are exactly our open-edge chains, which prepare_form_diagram derives.
-  if (j.value("prepared", false)) {
-    std::vector<std::vector<int>> kept;
-    for (size_t k = 0; k < f.faces.size(); ++k)
-      if (f.face_loaded[k]) kept.push_back(f.faces[k]);
-    f.faces = std::move(kept);
-    f.face_loaded.assign(f.faces.size(), 1);
-  }
-  if (j.contains("t")) {
-    const auto t = get_field<std::vector<double>>(j, "t", path);
-    if (static_cast<int>(t.size()) != n) throw InvalidInput(path + ": /t: expected one value per vertex");
-    for (int i = 0; i < n; ++i) {
-      if (!std::isfinite(t[i]) || t[i] < 0) throw InvalidInput(path + ": /t/" + std::to_string(i) + ": must be >= 0");
-      f.load_factor[i] = t[i];
-    }
-  }
-  return f;
-}
 
 void apply_supports(FormDiagram& form, const std::vector<SupportSpec>& supports, double tol) {
   const int n = static_cast<int>(form.vertices.rows());
@@ -272,7 +197,15 @@ FormDiagram make_grid_form_diagram(const Domain& domain, int nx, int ny, const s
   return f;
 }
 
-TnaTopology prepare_form_diagram(FormDiagram& form, const std::string& where) {
+namespace {
+
+constexpr double kMinScale = 1e-300;     // guards the plan diagonal of a degenerate diagram
+constexpr double kZeroArea = 1e-14;      // × diag²: a face with less |area| is degenerate
+constexpr double kZeroLength = 1e-12;    // × diag: an edge shorter than this is degenerate
+
+// Per-vertex and per-face arrays sized to the diagram (missing entries: unsupported, loaded,
+// z = 0, load factor 1); supports are pinned.
+void normalise_arrays(FormDiagram& form, const std::string& where) {
   const int n = static_cast<int>(form.vertices.rows());
   if (n == 0) throw InvalidInput(where + ": form diagram has no vertices");
   if (!form.vertices.allFinite()) throw InvalidInput(where + ": form diagram has non-finite vertex coordinates");
@@ -283,10 +216,13 @@ TnaTopology prepare_form_diagram(FormDiagram& form, const std::string& where) {
   if (form.load_factor.size() != n) form.load_factor = Eigen::VectorXd::Ones(n);
   for (int i = 0; i < n; ++i)
     if (form.supported[i]) form.pinned[i] = 1;
-  const Eigen::Vector2d lo = form.vertices.colwise().minCoeff(), hi = form.vertices.colwise().maxCoeff();
-  const double diag = std::max((hi - lo).norm(), 1e-300);
+}
 
-  std::map<std::pair<int, int>, int> half;  // directed edge -> face
+// Checks each face (>= 3 distinct vertices in range, non-zero area), orients it counter-
+// clockwise and returns directed edge -> face (each directed edge used once).
+std::map<std::pair<int, int>, int> orient_faces(FormDiagram& form, double diag, const std::string& where) {
+  const int n = static_cast<int>(form.vertices.rows());
+  std::map<std::pair<int, int>, int> half;
   for (size_t fi = 0; fi < form.faces.size(); ++fi) {
     auto& f = form.faces[fi];
     const std::string fw = where + ": faces/" + std::to_string(fi);
@@ -295,7 +231,7 @@ TnaTopology prepare_form_diagram(FormDiagram& form, const std::string& where) {
       if (v < 0 || v >= n) throw InvalidInput(fw + ": vertex index " + std::to_string(v) + " out of range");
     if (std::set<int>(f.begin(), f.end()).size() != f.size()) throw InvalidInput(fw + ": repeated vertex");
     const double a = face_area(form.vertices, f);
-    if (std::abs(a) <= 1e-14 * diag * diag) throw InvalidInput(fw + ": face has zero area");
+    if (std::abs(a) <= kZeroArea * diag * diag) throw InvalidInput(fw + ": face has zero area");
     if (a < 0) std::reverse(f.begin(), f.end());
     for (size_t k = 0; k < f.size(); ++k) {
       const int a0 = f[k], b0 = f[(k + 1) % f.size()];
@@ -304,9 +240,19 @@ TnaTopology prepare_form_diagram(FormDiagram& form, const std::string& where) {
                            ") is shared with another face in the same direction (overlapping faces)");
     }
   }
-  // Undirected edges in face order, oriented as first met (the face on their left).
-  std::vector<std::array<int, 2>> all_edges;
-  std::vector<std::array<int, 2>> all_faces;  // left, right(-1 = boundary)
+  return half;
+}
+
+// Undirected edges in face order, oriented as first met (the face on their left), with their
+// (left, right) faces (right -1 on the boundary).
+struct UndirectedEdges {
+  std::vector<std::array<int, 2>> edges;
+  std::vector<std::array<int, 2>> faces;
+};
+
+UndirectedEdges undirected_edges(const FormDiagram& form, const std::map<std::pair<int, int>, int>& half,
+                                 double diag, const std::string& where) {
+  UndirectedEdges u;
   std::set<std::pair<int, int>> seen;
   for (size_t fi = 0; fi < form.faces.size(); ++fi) {
     const auto& f = form.faces[fi];
@@ -314,17 +260,19 @@ TnaTopology prepare_form_diagram(FormDiagram& form, const std::string& where) {
       const int a = f[k], b = f[(k + 1) % f.size()];
       if (!seen.insert({std::min(a, b), std::max(a, b)}).second) continue;
       auto tw = half.find({b, a});
-      all_edges.push_back({a, b});
-      all_faces.push_back({static_cast<int>(fi), tw == half.end() ? -1 : tw->second});
-      if ((form.vertices.row(a) - form.vertices.row(b)).norm() <= 1e-12 * diag)
+      u.edges.push_back({a, b});
+      u.faces.push_back({static_cast<int>(fi), tw == half.end() ? -1 : tw->second});
+      if ((form.vertices.row(a) - form.vertices.row(b)).norm() <= kZeroLength * diag)
         throw InvalidInput(where + ": edge (" + std::to_string(a) + "," + std::to_string(b) + ") has zero length");
     }
   }
-  check_no_crossings(form.vertices, all_edges, where);
+  return u;
+}
 
-  TnaTopology t;
-  t.num_vertices = n;
-  t.num_faces = static_cast<int>(form.faces.size());
+// V_U (unknown_of_vertex, unsupported), E_U (edges with an unsupported end) with their dual
+// edges and open flags, and the E_U star of every vertex.
+void unsupported_graph(const FormDiagram& form, const UndirectedEdges& all, const std::string& where, TnaTopology& t) {
+  const int n = t.num_vertices;
   t.unknown_of_vertex.assign(n, -1);
   int num_supported = 0;
   for (int i = 0; i < n; ++i) {
@@ -336,19 +284,23 @@ TnaTopology prepare_form_diagram(FormDiagram& form, const std::string& where) {
     t.unsupported.push_back(i);
   }
   if (num_supported == 0) throw InvalidInput(where + ": the form diagram has no supported vertex");
-  std::vector<int> right_of_edge;
-  for (size_t e = 0; e < all_edges.size(); ++e) {
-    const auto [a, b] = all_edges[e];
+  for (size_t e = 0; e < all.edges.size(); ++e) {
+    const auto [a, b] = all.edges[e];
     if (form.supported[a] && form.supported[b]) continue;
-    t.edges.push_back(all_edges[e]);
-    t.open_edge.push_back(all_faces[e][1] < 0);
-    t.dual_edges.push_back({all_faces[e][0], all_faces[e][1]});
+    t.edges.push_back(all.edges[e]);
+    t.open_edge.push_back(all.faces[e][1] < 0);
+    t.dual_edges.push_back({all.faces[e][0], all.faces[e][1]});
   }
   const int m = static_cast<int>(t.edges.size());
   t.vertex_edges.assign(n, {});
   for (int e = 0; e < m; ++e)
     for (int k = 0; k < 2; ++k) t.vertex_edges[t.edges[e][k]].push_back(e);
-  // Open-edge chains: open edges joined through unsupported vertices.
+}
+
+// Open-edge chains: open edges joined through unsupported vertices; each is one dual vertex
+// after the faces (the right end of its edges' dual edges).
+void open_edge_chains(const std::string& where, TnaTopology& t) {
+  const int m = static_cast<int>(t.edges.size());
   UnionFind uf(m);
   for (int v : t.unsupported) {
     std::vector<int> open;
@@ -368,25 +320,31 @@ TnaTopology prepare_form_diagram(FormDiagram& form, const std::string& where) {
     t.dual_edges[e][1] = t.num_faces + it->second;
   }
   t.num_dual_vertices = t.num_faces + static_cast<int>(t.chains.size());
-  // Supported groups around which Γ* closes: every dual endpoint of the group's E_U star
-  // appears exactly twice.
-  {
-    UnionFind groups(n);
-    for (const auto& [a, b] : all_edges)
-      if (form.supported[a] && form.supported[b]) groups.unite(a, b);
-    std::map<int, std::vector<int>> members;
-    for (int i = 0; i < n; ++i)
-      if (form.supported[i]) members[groups.find(i)].push_back(i);
-    for (const auto& [root, vs] : members) {
-      std::map<int, int> seen_dual;
-      for (int v : vs)
-        for (int e : t.vertex_edges[v]) seen_dual[t.dual_edges[e][0]]++, seen_dual[t.dual_edges[e][1]]++;
-      bool closed = !seen_dual.empty();
-      for (const auto& [dv, c] : seen_dual) closed = closed && c == 2;
-      if (closed) t.closed_support_groups.push_back(vs);
-    }
+}
+
+// Supported groups around which Γ* closes: every dual endpoint of the group's E_U star
+// appears exactly twice.
+void closed_support_groups(const FormDiagram& form, const UndirectedEdges& all, TnaTopology& t) {
+  const int n = t.num_vertices;
+  UnionFind groups(n);
+  for (const auto& [a, b] : all.edges)
+    if (form.supported[a] && form.supported[b]) groups.unite(a, b);
+  std::map<int, std::vector<int>> members;
+  for (int i = 0; i < n; ++i)
+    if (form.supported[i]) members[groups.find(i)].push_back(i);
+  for (const auto& [root, vs] : members) {
+    std::map<int, int> seen_dual;
+    for (int v : vs)
+      for (int e : t.vertex_edges[v]) seen_dual[t.dual_edges[e][0]]++, seen_dual[t.dual_edges[e][1]]++;
+    bool closed = !seen_dual.empty();
+    for (const auto& [dv, c] : seen_dual) closed = closed && c == 2;
+    if (closed) t.closed_support_groups.push_back(vs);
   }
-  // Unsupported vertices: degree >= 2, and every component reaches a support.
+}
+
+// Unsupported vertices: degree >= 2, and every component reaches a support.
+void check_unsupported_reach(const FormDiagram& form, const TnaTopology& t, const std::string& where) {
+  const int n = t.num_vertices;
   for (int v : t.unsupported) {
     if (t.vertex_edges[v].size() < 2)
       throw InvalidInput(where + ": unsupported vertex " + std::to_string(v) +
@@ -408,13 +366,17 @@ TnaTopology prepare_form_diagram(FormDiagram& form, const std::string& where) {
     if (!reached[v])
       throw InvalidInput(where + ": unsupported vertex " + std::to_string(v) +
                          " belongs to a component that touches no support");
-  // Dual components: pin one vertex of each (Eq. 13 per component).
+}
+
+// Dual components: pin one vertex of each (Eq. 13 per component).
+void pin_dual_components(TnaTopology& t) {
   std::vector<std::vector<int>> dual_adj(t.num_dual_vertices);
-  for (int e = 0; e < m; ++e) {
+  for (size_t e = 0; e < t.edges.size(); ++e) {
     dual_adj[t.dual_edges[e][0]].push_back(t.dual_edges[e][1]);
     dual_adj[t.dual_edges[e][1]].push_back(t.dual_edges[e][0]);
   }
   std::vector<char> dseen(t.num_dual_vertices, 0);
+  std::queue<int> q;
   for (int s = 0; s < t.num_dual_vertices; ++s) {
     if (dseen[s]) continue;
     t.dual_pins.push_back(s);
@@ -427,6 +389,25 @@ TnaTopology prepare_form_diagram(FormDiagram& form, const std::string& where) {
         if (!dseen[o]) dseen[o] = 1, q.push(o);
     }
   }
+}
+
+}  // namespace
+
+TnaTopology prepare_form_diagram(FormDiagram& form, const std::string& where) {
+  normalise_arrays(form, where);
+  const Eigen::Vector2d lo = form.vertices.colwise().minCoeff(), hi = form.vertices.colwise().maxCoeff();
+  const double diag = std::max((hi - lo).norm(), kMinScale);
+  const std::map<std::pair<int, int>, int> half = orient_faces(form, diag, where);
+  const UndirectedEdges all = undirected_edges(form, half, diag, where);
+  check_no_crossings(form.vertices, all.edges, where);
+  TnaTopology t;
+  t.num_vertices = static_cast<int>(form.vertices.rows());
+  t.num_faces = static_cast<int>(form.faces.size());
+  unsupported_graph(form, all, where, t);
+  open_edge_chains(where, t);
+  closed_support_groups(form, all, t);
+  check_unsupported_reach(form, t, where);
+  pin_dual_components(t);
   return t;
 }
 
