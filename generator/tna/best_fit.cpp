@@ -86,224 +86,298 @@ int self_consistent_heights(const FormDiagram& form, const TnaTopology& topo, co
 }
 
 
-ThrustNetwork fit_thrust_network(const FormDiagram& form, const TnaTopology& topo, const HeightField& target,
-                                 const BestFitOptions& o, const Progress& progress) {
-  ThrustNetwork net;
-  auto report = [&](const char* stage, int it, double v) {
-    if (progress) progress(stage, it, v);
-  };
-  const double rho = o.rho_N_per_m2;
-  FormDiagram cur = form;
+namespace {
+
+constexpr double kTiny = 1e-300;          // guards against division by zero
+constexpr double kZeroResidual = 1e-12;   // × plan diagonal per vertex: the fit is exact
+constexpr double kCurvaturePair = 1e-12;  // L-BFGS: (s, y) kept when s·y exceeds this · |s||y|
+
+void not_spd() { throw SolverError("vertical equilibrium matrix not SPD"); }
+
+// The descent state: current Γ, Γ* (scaled to w), force densities and their lower bound,
+// heights, loads and target heights, and the energy f.
+struct FitState {
+  FormDiagram cur;
+  Eigen::MatrixX2d U;
+  Eigen::VectorXd w, z, p, s, z_fixed;
+  double eps = 0.0;
+  double f = 0.0;
+};
+
+Eigen::VectorXd supported_heights(const FormDiagram& form, const TnaTopology& topo) {
   Eigen::VectorXd z_fixed = Eigen::VectorXd::Zero(topo.num_vertices);
   for (int v = 0; v < topo.num_vertices; ++v)
     if (form.supported[v]) z_fixed[v] = form.support_z[v];
+  return z_fixed;
+}
 
-  // §5.1: least-squares diagrams from the rotated barycentric dual.
-  auto t0 = Clock::now();
+// §5.1: least-squares diagrams from the rotated barycentric dual; the descent starts there.
+void initial_diagrams(const FormDiagram& form, const TnaTopology& topo, const BestFitOptions& o,
+                      const Progress& progress, ThrustNetwork& net, FitState& st) {
   ReciprocalOptions initial = o.reciprocal;
-  if (initial.direct_chunk == 0) initial.direct_chunk = 100;  // the start only needs to be close
+  if (initial.direct_chunk == 0) initial.direct_chunk = o.initial_direct_chunk;
   net.initial_reciprocal = least_squares_diagrams(form, topo, initial_dual(form, topo), initial);
-  report("reciprocal", net.initial_reciprocal.iterations, net.initial_reciprocal.max_angle_deg);
-  cur.vertices = net.initial_reciprocal.form;
-  Eigen::MatrixX2d U = net.initial_reciprocal.dual;
-  Eigen::VectorXd w = net.initial_reciprocal.w;
-  net.time_reciprocal_s = seconds_since(t0);
+  if (progress) progress("reciprocal", net.initial_reciprocal.iterations, net.initial_reciprocal.max_angle_deg);
+  st.cur.vertices = net.initial_reciprocal.form;
+  st.U = net.initial_reciprocal.dual;
+  st.w = net.initial_reciprocal.w;
+}
 
-  // Eq. 15-17: optimal scale on the target-surface loads.
-  t0 = Clock::now();
-  VerticalSolver solver(topo);
-  const double eps_w = o.min_force_density_rel * std::max(w.cwiseAbs().mean(), 1e-300);
-  w = clamp_min(w, eps_w);
-  Eigen::VectorXd s = target.heights(cur.vertices);
-  Eigen::VectorXd p = vertex_loads(cur, s, o.loads, rho);
-  if (!solver.factorize(w)) throw SolverError("vertical equilibrium matrix not SPD");
-  ScaleResult sc = optimal_scale(solver, topo, p, z_fixed, s);
+// Eq. 15-17: optimal scale on the target-surface loads. False (net filled as
+// NotReachableInCompression) when no compression-only scale exists.
+bool initial_scale(VerticalSolver& solver, const TnaTopology& topo, const HeightField& target,
+                   const BestFitOptions& o, ThrustNetwork& net, FitState& st) {
+  const double eps_w = o.min_force_density_rel * std::max(st.w.cwiseAbs().mean(), kTiny);
+  st.w = clamp_min(st.w, eps_w);
+  st.s = target.heights(st.cur.vertices);
+  st.p = vertex_loads(st.cur, st.s, o.loads, o.rho_N_per_m2);
+  if (!solver.factorize(st.w)) not_spd();
+  const ScaleResult sc = optimal_scale(solver, topo, st.p, st.z_fixed, st.s);
   net.initial_scale_r = sc.r;
   if (!sc.reachable) {
     net.status = FitStatus::NotReachableInCompression;
-    net.form = cur.vertices;
-    net.dual = U;
-    net.w = w;
-    net.z = solver.solve(p, z_fixed);
-    net.loads = p;
-    net.time_best_fit_s = seconds_since(t0);
-    return net;
+    net.form = st.cur.vertices;
+    net.dual = st.U;
+    net.w = st.w;
+    net.z = solver.solve(st.p, st.z_fixed);
+    net.loads = st.p;
+    return false;
   }
-  double eps = eps_w / sc.r;
-  w /= sc.r;
-  U /= sc.r;
+  st.eps = eps_w / sc.r;
+  st.w /= sc.r;
+  st.U /= sc.r;
   net.scale_r = sc.r;
-  Eigen::VectorXd z = sc.z;
+  st.z = sc.z;
+  return true;
+}
 
-  // §5.2: gradient descent on w (Eq. 20) with backtracking, reciprocity re-projected per step.
+// Search directions: steepest descent, or L-BFGS (two-loop recursion over the last
+// `memory` (s, y) pairs), which restarts from -g when it is not a descent direction.
+class Directions {
+ public:
+  Directions(bool lbfgs, int memory) : lbfgs_(lbfgs), memory_(memory) {}
+  bool lbfgs() const { return lbfgs_; }
+  // The direction at (w, g); `lambda` gets the line search's first step (kept from the
+  // last step for steepest descent once set).
+  Eigen::VectorXd next(const Eigen::VectorXd& w, const Eigen::VectorXd& g, double gmax, double initial_step,
+                       double& lambda) {
+    Eigen::VectorXd d = -g;
+    if (lbfgs_) {
+      d = lbfgs_direction(w, g);
+      lambda = S.empty() ? initial_step * w.mean() / gmax : 1.0;
+    } else if (lambda <= 0) {
+      lambda = initial_step * w.mean() / gmax;
+    }
+    w_prev = w;
+    g_prev = g;
+    return d;
+  }
+
+ private:
+  Eigen::VectorXd lbfgs_direction(const Eigen::VectorXd& w, const Eigen::VectorXd& g) {
+    Eigen::VectorXd d = -g;
+    if (w_prev.size()) {
+      const Eigen::VectorXd sk = w - w_prev, yk = g - g_prev;
+      if (sk.dot(yk) > kCurvaturePair * sk.norm() * yk.norm()) {
+        S.push_back(sk);
+        Y.push_back(yk);
+        if (static_cast<int>(S.size()) > memory_) S.pop_front(), Y.pop_front();
+      }
+    }
+    if (!S.empty()) {  // two-loop recursion
+      std::vector<double> alpha(S.size());
+      Eigen::VectorXd q = g;
+      for (int k = static_cast<int>(S.size()) - 1; k >= 0; --k) {
+        alpha[k] = S[k].dot(q) / Y[k].dot(S[k]);
+        q -= alpha[k] * Y[k];
+      }
+      q *= S.back().dot(Y.back()) / Y.back().squaredNorm();
+      for (size_t k = 0; k < S.size(); ++k) q += (alpha[k] - Y[k].dot(q) / Y[k].dot(S[k])) * S[k];
+      d = -q;
+    }
+    if (!(g.dot(d) < 0)) {  // not a descent direction: restart
+      d = -g;
+      S.clear();
+      Y.clear();
+    }
+    return d;
+  }
+  bool lbfgs_;
+  int memory_;
+  std::deque<Eigen::VectorXd> S, Y;  // L-BFGS pairs
+  Eigen::VectorXd w_prev, g_prev;
+};
+
+// Backtracking line search (Armijo) from lambda along d; on success w_try is the accepted
+// point (and `lambda` its step).
+bool line_search(VerticalSolver& solver, const TnaTopology& topo, const FitState& st, const Eigen::VectorXd& g,
+                 const Eigen::VectorXd& d, const BestFitOptions& o, double& lambda, Eigen::VectorXd& w_try) {
+  double f_try = INFINITY;
+  for (int b = 0; b < o.max_backtracks; ++b) {
+    w_try = clamp_min(st.w + lambda * d, st.eps);
+    if (solver.factorize(w_try)) {
+      f_try = energy(solver, topo, w_try, st.p, st.z_fixed, st.s, nullptr, nullptr);
+      if (f_try <= st.f + o.armijo * g.dot(w_try - st.w)) return true;
+    }
+    lambda *= o.backtrack_factor;
+  }
+  return false;
+}
+
+// Reciprocity re-projection (Appendix Eq. 22): one least-squares-diagram step toward
+// |e*| = w |e|, then w read back from the diagrams; then loads and target heights refreshed
+// and the optimal scale (Eq. 15) of the new w applied. Returns the new energy.
+double reproject(VerticalSolver& solver, LsdStepper& stepper, const TnaTopology& topo, const HeightField& target,
+                 const BestFitOptions& o, Eigen::VectorXd& w_try, ThrustNetwork& net, FitState& st) {
+  if (o.move_form) {
+    Eigen::MatrixX2d V = st.cur.vertices;
+    stepper.step(V, st.U, &w_try, o.reciprocal.beta, true);
+    st.cur.vertices = V;
+    st.w = clamp_min(force_densities(V, st.U, topo), st.eps);
+  } else {
+    st.w = clamp_min(make_exactly_reciprocal(st.cur.vertices, topo, w_try).w, st.eps);
+  }
+  st.s = target.heights(st.cur.vertices);
+  st.p = vertex_loads(st.cur, st.z, o.loads, o.rho_N_per_m2);
+  if (!solver.factorize(st.w)) not_spd();
+  const ScaleResult sc = optimal_scale(solver, topo, st.p, st.z_fixed, st.s);
+  if (sc.reachable) {
+    st.w /= sc.r;
+    st.U /= sc.r;
+    st.eps /= sc.r;
+    net.scale_r *= sc.r;
+    if (!solver.factorize(st.w)) not_spd();
+  }
+  return energy(solver, topo, st.w, st.p, st.z_fixed, st.s, &st.z, nullptr);
+}
+
+// §5.2: gradient descent on w (Eq. 20) with backtracking, reciprocity re-projected per step,
+// until a stop rule (recorded in net.stop_rule) or the iteration cap.
+void descend(const FormDiagram& form, const TnaTopology& topo, const HeightField& target, const BestFitOptions& o,
+             const Progress& progress, VerticalSolver& solver, ThrustNetwork& net, FitState& st) {
   LsdStepper stepper(form, topo);
   double lambda = -1.0;
   int stalled = 0;
   net.stop_rule = "iteration_cap";
-  p = vertex_loads(cur, z, o.loads, rho);
-  s = target.heights(cur.vertices);
-  if (!solver.factorize(w)) throw SolverError("vertical equilibrium matrix not SPD");
-  double f = energy(solver, topo, w, p, z_fixed, s, &z, nullptr);
-  net.initial_energy = f;
-  const double diag2 = std::pow(std::max((cur.vertices.colwise().maxCoeff() - cur.vertices.colwise().minCoeff()).norm(), 1e-300), 2);
-  const double zero_f = std::pow(1e-12, 2) * diag2 * std::max<size_t>(1, topo.unsupported.size());
-  const bool lbfgs = o.descent == BestFitOptions::Descent::Lbfgs;
-  std::deque<Eigen::VectorXd> S, Y;  // L-BFGS pairs
-  Eigen::VectorXd w_prev, g_prev;
+  st.p = vertex_loads(st.cur, st.z, o.loads, o.rho_N_per_m2);
+  st.s = target.heights(st.cur.vertices);
+  if (!solver.factorize(st.w)) not_spd();
+  st.f = energy(solver, topo, st.w, st.p, st.z_fixed, st.s, &st.z, nullptr);
+  net.initial_energy = st.f;
+  const Eigen::MatrixX2d& V = st.cur.vertices;
+  const double diag2 = std::pow(std::max((V.colwise().maxCoeff() - V.colwise().minCoeff()).norm(), kTiny), 2);
+  const double zero_f = std::pow(kZeroResidual, 2) * diag2 * std::max<size_t>(1, topo.unsupported.size());
+  Directions directions(o.descent == BestFitOptions::Descent::Lbfgs, o.lbfgs_memory);
   for (int it = 0; it < o.max_iterations; ++it) {
-    if (f <= zero_f) {
+    if (st.f <= zero_f) {
       net.stop_rule = "zero_residual";
       break;
     }
     Eigen::VectorXd g;
-    energy(solver, topo, w, p, z_fixed, s, nullptr, &g);
+    energy(solver, topo, st.w, st.p, st.z_fixed, st.s, nullptr, &g);
     const double gmax = g.cwiseAbs().maxCoeff();
     if (!(gmax > 0)) {
       net.stop_rule = "zero_gradient";
       break;
     }
-    Eigen::VectorXd d = -g;
-    if (lbfgs) {
-      if (w_prev.size()) {
-        const Eigen::VectorXd sk = w - w_prev, yk = g - g_prev;
-        if (sk.dot(yk) > 1e-12 * sk.norm() * yk.norm()) {
-          S.push_back(sk);
-          Y.push_back(yk);
-          if (static_cast<int>(S.size()) > o.lbfgs_memory) S.pop_front(), Y.pop_front();
-        }
-      }
-      if (!S.empty()) {  // two-loop recursion
-        std::vector<double> alpha(S.size());
-        Eigen::VectorXd q = g;
-        for (int k = static_cast<int>(S.size()) - 1; k >= 0; --k) {
-          alpha[k] = S[k].dot(q) / Y[k].dot(S[k]);
-          q -= alpha[k] * Y[k];
-        }
-        q *= S.back().dot(Y.back()) / Y.back().squaredNorm();
-        for (size_t k = 0; k < S.size(); ++k) q += (alpha[k] - Y[k].dot(q) / Y[k].dot(S[k])) * S[k];
-        d = -q;
-      }
-      if (!(g.dot(d) < 0)) {  // not a descent direction: restart
-        d = -g;
-        S.clear();
-        Y.clear();
-      }
-      lambda = S.empty() ? 0.1 * w.mean() / gmax : 1.0;
-    } else if (lambda <= 0) {
-      lambda = 0.1 * w.mean() / gmax;
-    }
-    w_prev = w;
-    g_prev = g;
+    const Eigen::VectorXd d = directions.next(st.w, g, gmax, o.initial_step, lambda);
     Eigen::VectorXd w_try;
-    double f_try = INFINITY;
-    bool accepted = false;
-    for (int b = 0; b < o.max_backtracks; ++b) {
-      w_try = clamp_min(w + lambda * d, eps);
-      if (solver.factorize(w_try)) {
-        f_try = energy(solver, topo, w_try, p, z_fixed, s, nullptr, nullptr);
-        if (f_try <= f + o.armijo * g.dot(w_try - w)) {
-          accepted = true;
-          break;
-        }
-      }
-      lambda *= 0.5;
-    }
-    if (!accepted) {
+    if (!line_search(solver, topo, st, g, d, o, lambda, w_try)) {
       net.stop_rule = "line_search";
-      if (!solver.factorize(w)) throw SolverError("vertical equilibrium matrix not SPD");
+      if (!solver.factorize(st.w)) not_spd();
       break;
     }
     net.trace.step.push_back(lambda);
-    if (!lbfgs) lambda *= 2.0;
-    // Reciprocity re-projection (Appendix Eq. 22): one least-squares-diagram step toward
-    // |e*| = w |e|, then w read back from the diagrams.
-    if (o.move_form) {
-      Eigen::MatrixX2d V = cur.vertices;
-      stepper.step(V, U, &w_try, o.reciprocal.beta, true);
-      cur.vertices = V;
-      w = clamp_min(force_densities(V, U, topo), eps);
-    } else {
-      w = clamp_min(make_exactly_reciprocal(cur.vertices, topo, w_try).w, eps);
-    }
-    // loads and target heights refreshed, then the optimal scale (Eq. 15) of the new w
-    s = target.heights(cur.vertices);
-    p = vertex_loads(cur, z, o.loads, rho);
-    if (!solver.factorize(w)) throw SolverError("vertical equilibrium matrix not SPD");
-    sc = optimal_scale(solver, topo, p, z_fixed, s);
-    if (sc.reachable) {
-      w /= sc.r;
-      U /= sc.r;
-      eps /= sc.r;
-      net.scale_r *= sc.r;
-      if (!solver.factorize(w)) throw SolverError("vertical equilibrium matrix not SPD");
-    }
-    const double f_new = energy(solver, topo, w, p, z_fixed, s, &z, nullptr);
+    if (!directions.lbfgs()) lambda *= o.step_growth;
+    const double f_new = reproject(solver, stepper, topo, target, o, w_try, net, st);
     net.trace.energy.push_back(f_new);
     ++net.iterations;
-    report("best_fit", net.iterations, f_new);
+    if (progress) progress("best_fit", net.iterations, f_new);
     if (std::sqrt(f_new / std::max<size_t>(1, topo.unsupported.size())) <= o.rms_height_tolerance_rel * std::sqrt(diag2)) {
-      f = f_new;
+      st.f = f_new;
       net.stop_rule = "height_tolerance";
       break;
     }
-    const double improvement = (f - f_new) / std::max(f, 1e-300);
-    f = f_new;
+    const double improvement = (st.f - f_new) / std::max(st.f, kTiny);
+    st.f = f_new;
     stalled = improvement < o.relative_tolerance ? stalled + 1 : 0;
     if (stalled >= o.patience) {
       net.stop_rule = "relative_improvement";
       break;
     }
   }
-  net.time_best_fit_s = seconds_since(t0);
+}
 
-  // Exact finish: full least-squares diagrams on the final Γ, projection of w onto the null
-  // space of A_h (horizontal equilibrium to round-off), self-consistent loads.
-  t0 = Clock::now();
-  FormDiagram final_form = cur;
-  net.final_reciprocal = least_squares_diagrams(final_form, topo, U, o.reciprocal);
+// Horizontal equilibrium to round-off: the projection leaves A_h w at ~1e-11 of the forces
+// along near-mechanism directions; instead of forcing w there, the unsupported vertices of
+// Γ are re-solved from Σ_j w_ij (x_j − x_i) = 0 (supports fixed, the same SPD Laplacian as
+// the vertical problem), a move of ~1e-10 of the span. Kept only when the move is tiny
+// (polish_max_move_rel) and the residual drops; returns whether Γ moved.
+bool polish_horizontal(const TnaTopology& topo, const Eigen::VectorXd& w, double max_move_rel, FormDiagram& final_form,
+                       ThrustNetwork& net) {
+  VerticalSolver hs(topo);
+  if (!hs.factorize(w)) return false;
+  const Eigen::VectorXd zero = Eigen::VectorXd::Zero(topo.num_vertices);
+  Eigen::MatrixX2d Vn = final_form.vertices;
+  for (int c = 0; c < 2; ++c) Vn.col(c) = hs.solve(zero, final_form.vertices.col(c));
+  const Eigen::VectorXd lo = Vn.colwise().minCoeff(), hi = Vn.colwise().maxCoeff();
+  const double move = (Vn - final_form.vertices).rowwise().norm().maxCoeff();
+  double fmax = kTiny;
+  for (size_t e = 0; e < topo.edges.size(); ++e)
+    fmax = std::max(fmax, std::abs(w[Eigen::Index(e)]) * (Vn.row(topo.edges[e][1]) - Vn.row(topo.edges[e][0])).norm());
+  const double polished = Vn.allFinite() ? (horizontal_equilibrium_matrix(Vn, topo) * w).cwiseAbs().maxCoeff() / fmax : INFINITY;
+  if (!(move <= max_move_rel * (hi - lo).norm() && polished < net.exact.horizontal_residual)) return false;
+  final_form.vertices = Vn;
+  net.form = Vn;
+  net.exact.horizontal_residual_polished = polished;
+  net.exact.polish_move = move;
+  return true;
+}
+
+// The outcome of a finished network: a network whose heights run away from the target by
+// more than the plan diagonal (the scale r collapsed) is a failed fit, whatever the stop rule
+// says; nor is one whose equilibrium does not hold (e.g. the scale collapsed to ~0 and the
+// projection flipped edges): Err above max_equilibrium_residual is never reported as converged.
+void classify(const TnaTopology& topo, const Eigen::VectorXd& s, const BestFitOptions& o, ThrustNetwork& net) {
+  net.self_supporting = net.w.minCoeff() >= -o.tension_tolerance * net.w.cwiseAbs().maxCoeff();
+  net.status = net.stop_rule == "iteration_cap" ? FitStatus::IterationCap : FitStatus::Converged;
+  const Eigen::VectorXd lo = net.form.colwise().minCoeff(), hi = net.form.colwise().maxCoeff();
+  const double plan_diag = (hi - lo).norm();
+  double worst = 0.0;
+  for (int v : topo.unsupported) worst = std::max(worst, std::abs(net.z[v] - s[v]));
+  if (!(worst <= plan_diag)) net.status = FitStatus::Diverged;
+  const double err = max_relative_residual(net.form, net.z, net.w, net.loads, topo);
+  if (!(err <= o.max_equilibrium_residual)) {
+    net.status = FitStatus::Diverged;
+    net.self_supporting = false;
+  }
+}
+
+// Exact finish: full least-squares diagrams on the final Γ, projection of w onto the null
+// space of A_h (horizontal equilibrium to round-off), optimal scale, self-consistent loads.
+void exact_finish(const TnaTopology& topo, const HeightField& target, const BestFitOptions& o,
+                  VerticalSolver& solver, ThrustNetwork& net, FitState& st) {
+  const double rho = o.rho_N_per_m2;
+  FormDiagram final_form = st.cur;
+  net.final_reciprocal = least_squares_diagrams(final_form, topo, st.U, o.reciprocal);
   final_form.vertices = net.final_reciprocal.form;
   net.exact = make_exactly_reciprocal(final_form.vertices, topo, net.final_reciprocal.w, true);
-  w = net.exact.w;
+  Eigen::VectorXd w = net.exact.w;
   net.form = final_form.vertices;
-  s = target.heights(net.form);
-  if (net.exact.min_w < -1e-9 * net.exact.w.cwiseAbs().maxCoeff()) {
+  Eigen::VectorXd s = target.heights(net.form);
+  if (net.exact.min_w < -o.tension_tolerance * net.exact.w.cwiseAbs().maxCoeff()) {
     net.status = FitStatus::TensionRequired;
     net.w = w;
     net.dual = net.exact.dual;
-    net.z = z;
-    net.loads = vertex_loads(final_form, z, o.loads, rho);
-    net.final_energy = f;
-    net.time_finish_s = seconds_since(t0);
-    return net;
+    net.z = st.z;
+    net.loads = vertex_loads(final_form, st.z, o.loads, rho);
+    net.final_energy = st.f;
+    return;
   }
-  {
-    // Horizontal equilibrium to round-off: the projection leaves A_h w at ~1e-11 of the forces
-    // along near-mechanism directions; instead of forcing w there, the unsupported vertices of
-    // Γ are re-solved from Σ_j w_ij (x_j − x_i) = 0 (supports fixed, the same SPD Laplacian as
-    // the vertical problem), a move of ~1e-10 of the span. Kept only when the move is tiny.
-    VerticalSolver hs(topo);
-    if (hs.factorize(w)) {
-      const Eigen::VectorXd zero = Eigen::VectorXd::Zero(topo.num_vertices);
-      Eigen::MatrixX2d Vn = final_form.vertices;
-      for (int c = 0; c < 2; ++c) Vn.col(c) = hs.solve(zero, final_form.vertices.col(c));
-      const Eigen::VectorXd lo = Vn.colwise().minCoeff(), hi = Vn.colwise().maxCoeff();
-      const double move = (Vn - final_form.vertices).rowwise().norm().maxCoeff();
-      double fmax = 1e-300;
-      for (size_t e = 0; e < topo.edges.size(); ++e)
-        fmax = std::max(fmax, std::abs(w[Eigen::Index(e)]) * (Vn.row(topo.edges[e][1]) - Vn.row(topo.edges[e][0])).norm());
-      const double polished = Vn.allFinite() ? (horizontal_equilibrium_matrix(Vn, topo) * w).cwiseAbs().maxCoeff() / fmax : INFINITY;
-      if (move <= 1e-6 * (hi - lo).norm() && polished < net.exact.horizontal_residual) {  // only when it helps
-        final_form.vertices = Vn;
-        net.form = Vn;
-        s = target.heights(net.form);
-        net.exact.horizontal_residual_polished = polished;
-        net.exact.polish_move = move;
-      }
-    }
-  }
-  p = vertex_loads(final_form, z, o.loads, rho);
-  if (!solver.factorize(w)) throw SolverError("vertical equilibrium matrix not SPD");
-  sc = optimal_scale(solver, topo, p, z_fixed, s);
+  if (polish_horizontal(topo, w, o.polish_max_move_rel, final_form, net)) s = target.heights(net.form);
+  Eigen::VectorXd z = st.z, p = vertex_loads(final_form, z, o.loads, rho);
+  if (!solver.factorize(w)) not_spd();
+  const ScaleResult sc = optimal_scale(solver, topo, p, st.z_fixed, s);
   if (sc.reachable) {
     w /= sc.r;
     net.scale_r *= sc.r;
@@ -317,24 +391,33 @@ ThrustNetwork fit_thrust_network(const FormDiagram& form, const TnaTopology& top
   net.loads = p;
   net.final_energy = 0.0;
   for (int v : topo.unsupported) net.final_energy += std::pow(z[v] - s[v], 2);
-  net.self_supporting = w.minCoeff() >= -1e-9 * w.cwiseAbs().maxCoeff();
-  net.status = net.stop_rule == "iteration_cap" ? FitStatus::IterationCap : FitStatus::Converged;
-  {
-    // A network whose heights run away from the target by more than the plan diagonal (the
-    // scale r collapsed) is a failed fit, whatever the stop rule says.
-    const Eigen::VectorXd lo = net.form.colwise().minCoeff(), hi = net.form.colwise().maxCoeff();
-    const double plan_diag = (hi - lo).norm();
-    double worst = 0.0;
-    for (int v : topo.unsupported) worst = std::max(worst, std::abs(z[v] - s[v]));
-    if (!(worst <= plan_diag)) net.status = FitStatus::Diverged;
-    // Nor is one whose equilibrium does not hold (e.g. the scale collapsed to ~0 and the
-    // projection flipped edges): Err above 1e-6 is never reported as converged.
-    const double err = max_relative_residual(net.form, net.z, net.w, net.loads, topo);
-    if (!(err <= 1e-6)) {
-      net.status = FitStatus::Diverged;
-      net.self_supporting = false;
-    }
+  classify(topo, s, o, net);
+}
+
+}  // namespace
+
+ThrustNetwork fit_thrust_network(const FormDiagram& form, const TnaTopology& topo, const HeightField& target,
+                                 const BestFitOptions& o, const Progress& progress) {
+  ThrustNetwork net;
+  FitState st;
+  st.cur = form;
+  st.z_fixed = supported_heights(form, topo);
+
+  auto t0 = Clock::now();
+  initial_diagrams(form, topo, o, progress, net, st);
+  net.time_reciprocal_s = seconds_since(t0);
+
+  t0 = Clock::now();
+  VerticalSolver solver(topo);
+  if (!initial_scale(solver, topo, target, o, net, st)) {
+    net.time_best_fit_s = seconds_since(t0);
+    return net;
   }
+  descend(form, topo, target, o, progress, solver, net, st);
+  net.time_best_fit_s = seconds_since(t0);
+
+  t0 = Clock::now();
+  exact_finish(topo, target, o, solver, net, st);
   net.time_finish_s = seconds_since(t0);
   return net;
 }

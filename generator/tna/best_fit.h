@@ -33,6 +33,14 @@ struct BestFitOptions {
   bool move_form = true;            // Appendix Eq. 22 form step (false: Γ fixed, w projected)
   int load_iterations = 200;        // cap of the final load/height fixed point
   double load_tolerance = 1e-14;    // relative change of z that ends it
+  int initial_direct_chunk = 100;   // §5.1 start: reciprocal.direct_chunk used when that is 0
+                                    //   (the start only needs to be close)
+  double initial_step = 0.1;        // first λ = this · mean(w) / max|∇f| (L-BFGS: whenever its memory is empty)
+  double backtrack_factor = 0.5;    // λ multiplied by this per rejected line-search step
+  double step_growth = 2.0;         // Gradient: λ multiplied by this after an accepted step
+  double tension_tolerance = 1e-9;  // w below -this · max|w| is tension (not self-supporting)
+  double polish_max_move_rel = 1e-6;  // horizontal polish of Γ kept when it moves at most this · span
+  double max_equilibrium_residual = 1e-6;  // a network with a larger relative residual Err is Diverged
 };
 
 /// Per-iteration record, for plots and stop-rule diagnostics.
