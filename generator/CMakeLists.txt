@@ -18,13 +18,13 @@ add_library(masonry::core ALIAS masonry_core)
 target_include_directories(masonry_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(masonry_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE stb)
 
-add_library(masonry_tna tna/form_diagram.cpp tna/reciprocal.cpp tna/loads.cpp tna/vertical.cpp tna/best_fit.cpp
-                        tna/metrics.cpp tna/hausdorff_cgal.cpp)
+add_library(masonry_tna tna/form_diagram.cpp tna/form_diagram_json.cpp tna/reciprocal.cpp tna/loads.cpp
+                        tna/vertical.cpp tna/best_fit.cpp tna/metrics.cpp tna/hausdorff_cgal.cpp)
 add_library(masonry::tna ALIAS masonry_tna)
 target_link_libraries(masonry_tna PUBLIC masonry::core PRIVATE SuiteSparse::CHOLMOD CGAL::CGAL)
 
 add_library(masonry_form form/domain_mesh_cgal.cpp form/curvature_cgal.cpp form/flow.cpp form/cross_field.cpp
-                         form/remesh.cpp form/remesh_cgal.cpp form/form_generate.cpp)
+                         form/streamlines.cpp form/remesh.cpp form/remesh_cgal.cpp form/form_generate.cpp)
 add_library(masonry::form ALIAS masonry_form)
 target_link_libraries(masonry_form PUBLIC masonry::core masonry::tna PRIVATE SuiteSparse::CHOLMOD CGAL::CGAL)
 
