@@ -6,7 +6,7 @@
 #include <CGAL/Polygon_mesh_processing/self_intersections.h>
 #include <CGAL/Surface_mesh.h>
 
-#include "generator/blocks/tessellation.h"
+#include "generator/blocks/solids.h"
 
 namespace masonry::gen {
 namespace {

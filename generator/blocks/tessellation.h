@@ -8,6 +8,8 @@
 // Solids: each block polygon lifted to S and extruded ± thickness/2 along the vertex normals
 // of S; side faces of neighbouring blocks use the same points and the same diagonal, so
 // interfaces coincide exactly.
+// The steps of tessellate() are declared in quad_mesh.h, course_field.h, stagger.h, polygons.h,
+// block_info.h and solids.h (stagger.h and solids.h are included here for this header's users).
 #include <Eigen/Core>
 #include <array>
 #include <functional>
@@ -15,6 +17,8 @@
 #include <string>
 #include <vector>
 
+#include "generator/blocks/solids.h"
+#include "generator/blocks/stagger.h"
 #include "generator/core/block.h"
 #include "generator/core/shell_blocks.h"
 #include "generator/core/domain.h"
@@ -32,37 +36,46 @@ struct TessellationOptions {
   FlowOptions heuristics;     ///< same heuristics as the form diagram (§6 "Initial quad mesh")
   double convex_tolerance = 0.05;  ///< concavity depth / block diameter above which a block is flagged
   double form_spacing = 0.0;  ///< edge length of the form diagram [m] (0 = unknown): a lower bound of `size`
+  // Pattern heuristics (the defaults are those the bundled scenes were made with); d is the
+  // block size (`size`, or the one derived from `count`).
+  /// Accepted relative deviation of Q's vertex count from its target (RemeshOptions::tolerance).
+  double remesh_tolerance = 0.1;
+  /// Count correction (count mode only): the number of blocks is predicted as #faces(Q) − this ×
+  /// #quads(Q) (a hexagon per two quads, less the merges the stagger skips).
+  double count_merge_fraction = 0.45;
+  /// Count correction: when the prediction is off `count` by more than this (relative), Q is
+  /// remeshed once with its vertex target divided by prediction / count.
+  double count_tolerance = 0.1;
+  /// Edges of Q shorter than this × d are collapsed before staggering (collapse_short_edges).
+  double short_edge_fraction = 0.15;
+  /// Thickness check (t/2 must stay below the smallest radius of curvature of S): edges of Q
+  /// whose end normals turn by this or more are creases, ignored.
+  double curvature_crease_deg = 30.0;
+  /// Thickness check: edges of Q shorter than this × d are ignored.
+  double curvature_min_edge_fraction = 0.3;
+  /// Blocks are convex in plan within this (convex_in_plan): no merge (stagger, chain breaking)
+  /// may make a corner turn clockwise by more, and blocks that do are split into convex pieces.
+  double convex_in_plan_deg = 10.0;
+  /// Sliding chains (straight head-joint lines from an open edge, broken by merges): an edge is
+  /// a head joint when |ê·F| is below this (ê the unit edge in plan, F the course field).
+  double chain_vertical_score = 0.5;
+  /// Sliding chains continue through a vertex within this of straight.
+  double chain_straightness_deg = 30.0;
+  /// A chain-breaking merge may make a block of at most this many corners.
+  int chain_merge_max_corners = 10;
 };
 
+/// The driver of §6, in steps: block size d from `count` or `size`; Q, the quad-dominant remesh
+/// of S at block resolution (generate_form_diagram with S as the target; one count correction);
+/// Q lifted onto S, its short edges collapsed (quad_mesh.h), vertex normals and the thickness
+/// against the smallest radius of curvature; F, the 2-RoSy course field, and the edge scores
+/// (course_field.h); stagger, sliding-chain breaking (stagger.h) and the convex split of blocks
+/// not convex in plan (polygons.h); adjacency, courses and supports (block_info.h); solids and
+/// their checks (solids.h).
 /// `surface`: S as a height field (e.g. make_mesh_field of the fitted thrust network).
 /// \throws InvalidInput naming `where`: thickness ≤ 0 or above the smallest radius of
 /// curvature of S, block size below the form-diagram spacing or above half the span.
 ShellBlocks tessellate(const Domain& domain, const HeightField& surface, const std::vector<SupportSpec>& supports,
                         const TessellationOptions& options, const std::string& where);
-
-/// Staggered pattern of a quad-dominant mesh (exposed for tests): removes edges of `faces`
-/// by the 2-colouring of G; `score[e]` = s(e) for `edges[e]`; boundary edges are never
-/// removed. Returns the merged faces and the removed edges.
-struct StaggerResult {
-  std::vector<std::vector<int>> faces;
-  std::vector<std::array<int, 2>> removed;
-  int conflicts = 0, kept = 0;
-};
-/// `accept` may veto a merged block (e.g. one that is not convex in plan).
-StaggerResult stagger(const std::vector<std::vector<int>>& faces, const std::vector<std::array<int, 2>>& edges,
-                      const std::vector<double>& score,
-                      const std::function<bool(const std::vector<int>&)>& accept = nullptr);
-
-/// Longest chain of consecutive "vertical" edges (score below 0.5·|e|) continuing straight
-/// (within 30°) through vertices, starting on `open` boundary vertices, counted in edges.
-int longest_sliding_chain(const Eigen::MatrixX3d& points, const std::vector<std::vector<int>>& faces,
-                          const std::vector<char>& on_open_edge, const Eigen::MatrixX2d& field_dir);
-
-/// CGAL checks of one solid (closed, manifold, outward, no self-intersection).
-SolidCheck check_solid(const Block& b);
-/// True when `a`, shrunk about its centroid by the factor (1 - shrink), still touches or
-/// penetrates `b` (CGAL do_intersect on the closed triangle meshes, exact predicates): two
-/// blocks that only share an interface return false for any shrink > 0.
-bool solids_overlap(const Block& a, const Block& b, double shrink = 1e-6);
 
 }  // namespace masonry::gen

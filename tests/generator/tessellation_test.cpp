@@ -9,6 +9,10 @@
 #include <map>
 #include <set>
 
+#include "generator/blocks/block_info.h"
+#include "generator/blocks/course_field.h"
+#include "generator/blocks/polygons.h"
+#include "generator/blocks/quad_mesh.h"
 #include "generator/core/errors.h"
 #include "generator/tna/metrics.h"
 #include "generator/io/scene.h"
@@ -22,7 +26,288 @@ namespace {
 
 Domain square(double s = 1.0) { return {{{-s, -s}, {s, -s}, {s, s}, {-s, s}}, {}}; }
 
+Eigen::MatrixX3d plan_points(const std::vector<Eigen::Vector2d>& p, double z = 0.0) {
+  Eigen::MatrixX3d P(Eigen::Index(p.size()), 3);
+  for (size_t i = 0; i < p.size(); ++i) P.row(Eigen::Index(i)) << p[i].x(), p[i].y(), z;
+  return P;
+}
+
+double plan_area(const Eigen::MatrixX3d& P, const std::vector<int>& loop) {
+  double a = 0;
+  for (size_t k = 0; k < loop.size(); ++k) {
+    const int i = loop[k], j = loop[(k + 1) % loop.size()];
+    a += P(i, 0) * P(j, 1) - P(j, 0) * P(i, 1);
+  }
+  return 0.5 * a;
+}
+
+// (n+1) x (m+1) grid of unit quads, counter-clockwise; vertex (i, j) = j (n + 1) + i.
+std::vector<std::vector<int>> grid_quads(int n, int m, Eigen::MatrixX3d& P) {
+  std::vector<Eigen::Vector2d> pts;
+  for (int j = 0; j <= m; ++j)
+    for (int i = 0; i <= n; ++i) pts.emplace_back(i, j);
+  P = plan_points(pts);
+  std::vector<std::vector<int>> faces;
+  auto id = [&](int i, int j) { return j * (n + 1) + i; };
+  for (int j = 0; j < m; ++j)
+    for (int i = 0; i < n; ++i) faces.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+  return faces;
+}
+
 }  // namespace
+
+// --- polygons -----------------------------------------------------------------------------
+
+TEST(Polygons, MergedLoopOfTwoSquaresIsTheirOutline) {
+  const Eigen::MatrixX3d P = plan_points({{0, 0}, {1, 0}, {2, 0}, {2, 1}, {1, 1}, {0, 1}});
+  const std::vector<std::vector<int>> faces = {{0, 1, 4, 5}, {1, 2, 3, 4}};
+  const std::vector<int> loop = merged_loop(faces, {0, 1}, {edge_key(1, 4)});
+  ASSERT_EQ(loop.size(), 6u);
+  EXPECT_NEAR(plan_area(P, loop), 2.0, 1e-15) << "counter-clockwise outline of both squares";
+  // Without removing the shared edge the union's boundary is not one simple polygon.
+  EXPECT_TRUE(merged_loop(faces, {0, 1}, {}).empty());
+  // Two squares touching at one corner only pinch there.
+  const std::vector<std::vector<int>> corner = {{0, 1, 4, 5}, {4, 3, 6, 7}};
+  EXPECT_TRUE(merged_loop(corner, {0, 1}, {}).empty());
+}
+
+TEST(Polygons, ConvexInPlanToleratesSmallClockwiseTurns) {
+  // A quad turning clockwise by 5° at vertex 1: accepted within 10°, rejected within 2°.
+  const double a = 5.0 * M_PI / 180.0;
+  const Eigen::MatrixX3d P = plan_points({{0, 0}, {1, 0}, {1 + std::cos(a), -std::sin(a)}, {1, 1}});
+  const std::vector<int> loop = {0, 1, 2, 3};
+  EXPECT_TRUE(convex_in_plan(P, loop, 10.0));
+  EXPECT_FALSE(convex_in_plan(P, loop, 2.0));
+  EXPECT_TRUE(convex_in_plan(plan_points({{0, 0}, {1, 0}, {1, 1}, {0, 1}}), loop, 0.0));
+}
+
+TEST(Polygons, LShapeIsClippedAndSplitIntoConvexPieces) {
+  // L of three unit squares; its reflex corner is vertex 3.
+  const Eigen::MatrixX3d P = plan_points({{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}});
+  const std::vector<int> L = {0, 1, 2, 3, 4, 5};
+  std::vector<Eigen::Vector2d> plan;
+  for (int v : L) plan.push_back(P.row(v).head<2>().transpose());
+  const auto tris = ear_clip(plan);
+  ASSERT_EQ(tris.size(), 4u);
+  double sum = 0;
+  for (const auto& t : tris) {
+    const double ar = plan_area(P, {t[0], t[1], t[2]});
+    EXPECT_GT(ar, 0.0);
+    sum += ar;
+  }
+  EXPECT_NEAR(sum, 3.0, 1e-14);
+  const auto pieces = convex_pieces(P, L, 10.0);
+  // Hertel–Mehlhorn: at least 2 (the L is not convex), at most 2r + 1 = 3 (r = 1 reflex corner).
+  EXPECT_GE(pieces.size(), 2u);
+  EXPECT_LE(pieces.size(), 3u);
+  sum = 0;
+  for (const auto& q : pieces) {
+    EXPECT_TRUE(convex_in_plan(P, q, 10.0));
+    sum += plan_area(P, q);
+  }
+  EXPECT_NEAR(sum, 3.0, 1e-14);
+  std::vector<std::vector<int>> polys = {L, {0, 1, 2, 5}};
+  EXPECT_EQ(split_nonconvex(polys, P, 10.0), 1);
+  EXPECT_EQ(polys.size(), pieces.size() + 1);
+}
+
+// --- Q on S ----------------------------------------------------------------------------------
+
+TEST(QuadMesh, ShortEdgesCollapseToMidpointsOrToTheSupportedEnd) {
+  // 3 x 2 quads, the middle column 0.05 wide: its three horizontal edges (two on the boundary,
+  // one interior) are short. Without supports each merges at its midpoint x = 1.025, lifted
+  // onto the surface z = 0.4; the two sliver quads vanish.
+  auto S = make_expression_field("0.4");
+  const double xs[4] = {0, 1, 1.05, 2.05};
+  std::vector<Eigen::Vector2d> xy;
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 4; ++i) xy.emplace_back(xs[i], j);
+  auto id = [](int i, int j) { return 4 * j + i; };
+  std::vector<std::vector<int>> grid;
+  for (int j = 0; j < 2; ++j)
+    for (int i = 0; i < 3; ++i) grid.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
+  auto used = [](const std::vector<std::vector<int>>& faces) {
+    std::set<int> u;
+    for (const auto& f : faces) u.insert(f.begin(), f.end());
+    return u;
+  };
+  Eigen::MatrixX3d P = plan_points(xy, 0.0);
+  std::vector<std::vector<int>> faces = grid;
+  EXPECT_EQ(collapse_short_edges(P, faces, std::vector<char>(12, 0), 0.15, *S), 3);
+  ASSERT_EQ(faces.size(), 4u);
+  for (const auto& f : faces) EXPECT_EQ(f.size(), 4u);
+  int middle = 0;
+  for (int v : used(faces)) {
+    if (P(v, 0) > 0.5 && P(v, 0) < 1.5) {
+      ++middle;
+      EXPECT_NEAR(P(v, 0), 1.025, 1e-15);
+      EXPECT_EQ(P(v, 2), 0.4);
+    }
+  }
+  EXPECT_EQ(middle, 3);
+  // A supported interior vertex (a pillar at (1.05, 1)) stays where it is; its unsupported
+  // neighbour (1, 1) is merged into it.
+  P = plan_points(xy, 0.0);
+  faces = grid;
+  std::vector<char> sup(12, 0);
+  sup[size_t(id(2, 1))] = 1;
+  EXPECT_EQ(collapse_short_edges(P, faces, sup, 0.15, *S), 3);
+  ASSERT_EQ(faces.size(), 4u);
+  const std::set<int> u = used(faces);
+  EXPECT_TRUE(u.count(id(2, 1)) && !u.count(id(1, 1)));
+  EXPECT_EQ(P(id(2, 1), 0), 1.05);
+  EXPECT_EQ(P(id(2, 1), 2), 0.0);
+  // Nothing below the threshold: unchanged.
+  faces = grid;
+  EXPECT_EQ(collapse_short_edges(P, faces, sup, 0.01, *S), 0);
+  EXPECT_EQ(faces, grid);
+}
+
+TEST(QuadMesh, NormalsAreUpwardAndAreaWeighted) {
+  // Unit square in the plane z = x tan 30°, listed clockwise: normals turned upward.
+  const double t = std::tan(M_PI / 6);
+  Eigen::MatrixX3d P(4, 3);
+  P << 0, 0, 0, 0, 1, 0, 1, 1, t, 1, 0, t;
+  const VertexNormals vn = vertex_normals(P, {{0, 1, 2, 3}});
+  for (int v = 0; v < 4; ++v) {
+    EXPECT_NEAR(vn.normals(v, 0), -0.5, 1e-14);
+    EXPECT_NEAR(vn.normals(v, 1), 0.0, 1e-14);
+    EXPECT_NEAR(vn.normals(v, 2), std::sqrt(3.0) / 2, 1e-14);
+  }
+  EXPECT_NEAR(vn.area, 1.0 / std::cos(M_PI / 6), 1e-14);
+}
+
+TEST(QuadMesh, RadiusOfCurvatureOfASphereIsItsRadius) {
+  // Points on a sphere of radius 2 with radial normals: every edge gives R = 2 exactly;
+  // a crease (normals 40° apart) and a short edge of a tighter sphere (R = 0.5) are ignored.
+  const double R = 2.0;
+  Eigen::MatrixX3d P(7, 3), N(7, 3);
+  for (int i = 0; i < 5; ++i) {
+    const double th = 0.1 * i, ph = 0.3 * i;
+    N.row(i) << std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th);
+    P.row(i) = R * N.row(i);
+  }
+  N.row(5) << std::sin(40 * M_PI / 180), 0, std::cos(40 * M_PI / 180);
+  P.row(5) = R * N.row(5);
+  N.row(6) = (0.5 * N.row(0) + 0.5 * N.row(1)).normalized();  // tight sphere through vertex 0
+  P.row(6) = P.row(0) + 0.5 * (N.row(6) - N.row(0));
+  const std::vector<std::array<int, 2>> edges = {{0, 1}, {1, 2}, {2, 3}, {3, 4}, {0, 5}, {0, 6}};
+  EXPECT_NEAR(min_radius_of_curvature(P, N, edges, 0.1, 30.0), R, 1e-12);
+  EXPECT_NEAR(min_radius_of_curvature(P, N, edges, 0.01, 30.0), 0.5, 1e-12) << "the short edge counts when long enough";
+  EXPECT_NEAR(min_radius_of_curvature(P, N, {{0, 5}}, 0.0, 45.0), R, 1e-12) << "40° is no crease under a 45° bound";
+  EXPECT_TRUE(std::isinf(min_radius_of_curvature(P, N, {{0, 5}}, 0.0, 30.0)));
+  const MeshEdges me = mesh_edges({{0, 1, 2, 3}}, std::vector<char>(4, 0), 4);
+  EXPECT_EQ(me.edges.size(), 4u);
+  EXPECT_EQ(me.on_open, std::vector<char>(4, 1));
+}
+
+// --- the course field ------------------------------------------------------------------------
+
+TEST(CourseField, ScoresAreAbsoluteCosinesToTheCourses) {
+  // Uniform field along 20°; edges along 20°, 110°, 65° and 200° score 1, 0, cos 45° and 1.
+  const double f = 20 * M_PI / 180;
+  Eigen::MatrixX2d P(5, 2), F(5, 2);
+  P.row(0) << 0, 0;
+  const double ang[4] = {20, 110, 65, 200};
+  for (int i = 0; i < 4; ++i) P.row(i + 1) << std::cos(ang[i] * M_PI / 180) * (i + 1), std::sin(ang[i] * M_PI / 180) * (i + 1);
+  for (int i = 0; i < 5; ++i) F.row(i) << std::cos(f), std::sin(f);
+  const std::vector<double> s = edge_scores(P, {{0, 1}, {0, 2}, {0, 3}, {0, 4}}, F);
+  EXPECT_NEAR(s[0], 1.0, 1e-12);
+  EXPECT_NEAR(s[1], 0.0, 1e-12);
+  EXPECT_NEAR(s[2], std::sqrt(0.5), 1e-12);
+  EXPECT_NEAR(s[3], 1.0, 1e-12);
+}
+
+// --- sliding chains ----------------------------------------------------------------------------
+
+TEST(Stagger, ChainThroughAGridIsBrokenAtItsSecondEdge) {
+  // 2 x 3 unit quads, courses along x, open edge y = 0: the head joint x = 1 runs straight
+  // through all three courses. Merging the two blocks on its second edge ((1,1)-(1,2)) leaves a
+  // chain of one edge and a hexagon.
+  Eigen::MatrixX3d P;
+  const std::vector<std::vector<int>> grid = grid_quads(2, 3, P);
+  std::vector<char> open(12, 0);
+  open[0] = open[1] = open[2] = 1;
+  Eigen::MatrixX2d F(12, 2);
+  F.col(0).setOnes();
+  F.col(1).setZero();
+  EXPECT_EQ(longest_sliding_chain(P, grid, open, F), 3);
+  std::vector<std::vector<int>> blocks = grid;
+  const SlidingChainCriteria c;
+  EXPECT_EQ(break_sliding_chains(blocks, P, open, F, c, 10, nullptr), 1);
+  ASSERT_EQ(blocks.size(), 5u);
+  int hexagons = 0;
+  for (const auto& b : blocks) hexagons += b.size() == 6;
+  EXPECT_EQ(hexagons, 1);
+  EXPECT_EQ(longest_sliding_chain(P, blocks, open, F), 1);
+  // A corner limit below six, or a veto, keeps the chain.
+  blocks = grid;
+  EXPECT_EQ(break_sliding_chains(blocks, P, open, F, c, 5, nullptr), 0);
+  EXPECT_EQ(break_sliding_chains(blocks, P, open, F, c, 10, [](const std::vector<int>&) { return false; }), 0);
+  EXPECT_EQ(blocks, grid);
+  // A field along y makes x = 1 a bed joint, not a head joint: no chain.
+  F.col(0).setZero();
+  F.col(1).setOnes();
+  EXPECT_EQ(longest_sliding_chain(P, grid, open, F), 0);
+}
+
+// --- block info and solids ----------------------------------------------------------------------
+
+TEST(BlockInfo, StripHasCoursesFromTheOpenEdgeAndThicknessWideInterfaces) {
+  // A column of 4 unit quads on z = 0 (normals up), open at y = 0, supported along y = 4.
+  Eigen::MatrixX3d P;
+  const std::vector<std::vector<int>> blocks = grid_quads(1, 4, P);
+  Eigen::MatrixX3d N = Eigen::MatrixX3d::Zero(10, 3);
+  N.col(2).setOnes();
+  std::vector<char> open(10, 0), sup(10, 0);
+  open[0] = open[1] = 1;
+  sup[8] = sup[9] = 1;
+  const double t = 0.07;
+  const std::vector<BlockInfo> info = block_info(P, N, sup, blocks, open, true, t);
+  ASSERT_EQ(info.size(), 4u);
+  for (int b = 0; b < 4; ++b) {
+    EXPECT_EQ(info[size_t(b)].course, b);
+    EXPECT_EQ(info[size_t(b)].supported, b == 3);
+    EXPECT_EQ(info[size_t(b)].neighbours.size(), b == 0 || b == 3 ? 1u : 2u);
+    for (double a : info[size_t(b)].interface_area) EXPECT_NEAR(a, 1.0 * t, 1e-15);
+  }
+  EXPECT_EQ(info[1].neighbours, (std::vector<int>{0, 2}));
+  // Without open edges the courses count from the supports.
+  const std::vector<BlockInfo> closed = block_info(P, N, sup, blocks, open, false, t);
+  for (int b = 0; b < 4; ++b) EXPECT_EQ(closed[size_t(b)].course, 3 - b);
+  EXPECT_EQ(open_edge_points(sup, blocks, open), (std::vector<std::vector<int>>{{0, 1}}));
+}
+
+TEST(Solids, PrismsHaveBaseAreaTimesThicknessAlongTheNormal) {
+  // Flat blocks on z = 0.7 with one normal tilted by 25° about y: prisms of volume A t cos 25°.
+  auto S = make_expression_field("0.7");
+  const double a = 25 * M_PI / 180, t = 0.1;
+  const Eigen::MatrixX3d P = plan_points({{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}}, 0.7);
+  Eigen::MatrixX3d N(6, 3);
+  for (int i = 0; i < 6; ++i) N.row(i) << std::sin(a), 0, std::cos(a);
+  const ShellOffset shell{P, N, 0.5 * t};
+  const ShellSolid sq = extrude_block(shell, {0, 1, 2, 3, 4, 5}, *S, 1.0);  // the L: not star-shaped
+  EXPECT_EQ(sq.layout.corners, 6);
+  // Its centre, the reflex corner (1, 1) moved along the tilted normal, is outside its kernel.
+  EXPECT_EQ(sq.layout.extrados_centre, -1);
+  EXPECT_EQ(sq.solid.vertices.rows(), 12);
+  EXPECT_EQ(sq.layout.extrados_faces.size(), 4u);
+  EXPECT_EQ(sq.layout.side_faces.size(), 12u);
+  EXPECT_NEAR(mass_properties(sq.solid).volume, 3.0 * t * std::cos(a), 1e-14);
+  EXPECT_TRUE(check_solid(sq.solid).ok());
+  const Eigen::MatrixX3d Q = plan_points({{0, 0}, {1, 0}, {1, 1}, {0, 1}}, 0.7);
+  const Eigen::MatrixX3d N4 = N.topRows(4);
+  const ShellOffset flat{Q, N4, 0.5 * t};
+  const ShellSolid box = extrude_block(flat, {0, 1, 2, 3}, *S, 1.0);
+  EXPECT_EQ(box.layout.extrados_centre, 8);
+  EXPECT_EQ(box.layout.intrados_centre, 9);
+  EXPECT_NEAR(box.solid.vertices(8, 2), 0.7 + 0.5 * t * std::cos(a), 1e-15);
+  const MassProperties mp = mass_properties(box.solid);
+  EXPECT_NEAR(mp.volume, t * std::cos(a), 1e-14);
+  EXPECT_NEAR((mp.centroid - Eigen::Vector3d(0.5, 0.5, 0.7)).norm(), 0.0, 1e-14);
+  EXPECT_TRUE(check_solid(box.solid).ok());
+  EXPECT_NEAR(concavity_by_diameter(box.solid), 0.0, 1e-14) << "a parallelepiped is convex";
+}
 
 
 TEST(Stagger, RegularGridBecomesRunningBond) {

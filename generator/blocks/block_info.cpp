@@ -1,0 +1,95 @@
+#include "generator/blocks/block_info.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <deque>
+#include <map>
+
+#include "generator/blocks/polygons.h"
+#include "generator/blocks/solids.h"
+
+namespace masonry::gen {
+namespace {
+
+using EdgeBlocks = std::map<std::pair<int, int>, std::vector<int>>;
+
+EdgeBlocks blocks_of_edges(const std::vector<std::vector<int>>& blocks) {
+  EdgeBlocks edge_blocks;
+  for (int b = 0; b < int(blocks.size()); ++b) {
+    const auto& f = blocks[size_t(b)];
+    for (size_t k = 0; k < f.size(); ++k) edge_blocks[edge_key(f[k], f[(k + 1) % f.size()])].push_back(b);
+  }
+  return edge_blocks;
+}
+
+// Supported flags and neighbours with interface areas (ascending neighbour ids).
+void adjacency(const ShellOffset& shell, const std::vector<char>& point_supported, const std::vector<std::vector<int>>& blocks,
+               const EdgeBlocks& edge_blocks, std::vector<BlockInfo>& info) {
+  const int nb = int(blocks.size());
+  std::vector<std::map<int, double>> nbr(static_cast<size_t>(nb));
+  std::vector<char> on_boundary(static_cast<size_t>(shell.points.rows()), 0);
+  for (const auto& [e, bs] : edge_blocks)
+    if (bs.size() == 1) on_boundary[size_t(e.first)] = on_boundary[size_t(e.second)] = 1;
+  for (const auto& [e, bs] : edge_blocks) {
+    if (point_supported[size_t(e.first)] && point_supported[size_t(e.second)])
+      for (int b : bs) info[size_t(b)].supported = true;  // boundary supports and walls
+    if (bs.size() == 2) {
+      const Eigen::Vector3d t0 = shell.top(e.first), t1 = shell.top(e.second), b0 = shell.bot(e.first), b1 = shell.bot(e.second);
+      const double area = 0.5 * (b1 - b0).cross(t0 - b0).norm() + 0.5 * (t1 - b1).cross(t0 - b1).norm();
+      nbr[size_t(bs[0])][bs[1]] += area;
+      nbr[size_t(bs[1])][bs[0]] += area;
+    }
+  }
+  for (int b = 0; b < nb; ++b)  // point supports (pillars) inside the domain
+    for (int v : blocks[size_t(b)])
+      if (point_supported[size_t(v)] && !on_boundary[size_t(v)]) info[size_t(b)].supported = true;
+  for (int b = 0; b < nb; ++b)
+    for (const auto& [o, a] : nbr[size_t(b)]) info[size_t(b)].neighbours.push_back(o), info[size_t(b)].interface_area.push_back(a);
+}
+
+// Breadth-first layers over the neighbour graph from the blocks touching a `seed` vertex.
+void courses(const std::vector<std::vector<int>>& blocks, const std::vector<char>& seed_vertex, std::vector<BlockInfo>& info) {
+  const int nb = int(blocks.size());
+  std::deque<int> qq;
+  std::vector<int> depth(static_cast<size_t>(nb), -1);
+  for (int b = 0; b < nb; ++b) {
+    bool seed = false;
+    for (int v : blocks[size_t(b)]) seed = seed || seed_vertex[size_t(v)] != 0;
+    if (seed) depth[size_t(b)] = 0, qq.push_back(b);
+  }
+  while (!qq.empty()) {
+    const int b = qq.front();
+    qq.pop_front();
+    for (int o : info[size_t(b)].neighbours)
+      if (depth[size_t(o)] < 0) depth[size_t(o)] = depth[size_t(b)] + 1, qq.push_back(o);
+  }
+  for (int b = 0; b < nb; ++b) info[size_t(b)].course = std::max(0, depth[size_t(b)]);
+}
+
+}  // namespace
+
+std::vector<BlockInfo> block_info(const Eigen::MatrixX3d& points, const Eigen::MatrixX3d& normals,
+                                  const std::vector<char>& point_supported, const std::vector<std::vector<int>>& blocks,
+                                  const std::vector<char>& on_open, bool any_open, double thickness) {
+  std::vector<BlockInfo> info(blocks.size());
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    info[b].id = int(b);
+    info[b].polygon = blocks[b];
+  }
+  const ShellOffset shell{points, normals, 0.5 * thickness};
+  adjacency(shell, point_supported, blocks, blocks_of_edges(blocks), info);
+  courses(blocks, any_open ? on_open : point_supported, info);
+  return info;
+}
+
+std::vector<std::vector<int>> open_edge_points(const std::vector<char>& point_supported,
+                                               const std::vector<std::vector<int>>& blocks, const std::vector<char>& on_open) {
+  std::vector<std::vector<int>> out;
+  for (const auto& [e, bs] : blocks_of_edges(blocks))
+    if (bs.size() == 1 && on_open[size_t(e.first)] && on_open[size_t(e.second)] &&
+        !(point_supported[size_t(e.first)] && point_supported[size_t(e.second)]))
+      out.push_back({e.first, e.second});
+  return out;
+}
+
+}  // namespace masonry::gen

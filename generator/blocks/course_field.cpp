@@ -1,0 +1,82 @@
+#include "generator/blocks/course_field.h"
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <map>
+
+
+namespace masonry::gen {
+namespace {
+
+constexpr int kMaxRing = 64;                  // grid rings searched (exclusive)
+constexpr double kMinCell = 1e-12;            // [m] grid cell when the mean edge length is 0
+
+using Grid = std::map<std::pair<int, int>, std::vector<int>>;
+
+// Nearest mesh vertex in the first square ring around p's cell that holds any vertex; -1 when
+// none of the rings does.
+int nearest_in_rings(const Grid& grid, const Eigen::MatrixX2d& V, const Eigen::Vector2d& p, double cell) {
+  const int ci = int(std::floor(p.x() / cell)), cj = int(std::floor(p.y() / cell));
+  int best = -1;
+  double bd = INFINITY;
+  for (int r = 1; best < 0 && r < kMaxRing; ++r)
+    for (int j = cj - r; j <= cj + r; ++j)
+      for (int i = ci - r; i <= ci + r; ++i) {
+        auto it = grid.find({i, j});
+        if (it == grid.end()) continue;
+        for (int w : it->second) {
+          const double dd = (V.row(w).transpose() - p).squaredNorm();
+          if (dd < bd) bd = dd, best = w;
+        }
+      }
+  return best;
+}
+
+}  // namespace
+
+CourseConstraints course_constraints(const DomainMesh& mesh, const std::vector<char>& mesh_supported) {
+  CourseConstraints out;
+  out.aligned.assign(mesh.constrained_edges.size(), 0);
+  for (size_t e = 0; e < out.aligned.size(); ++e) {
+    const auto [a, b] = mesh.constrained_edges[e];
+    const bool boundary = mesh.constrained_edge_curve[e] < kInteriorCurveBase;
+    const bool open = boundary && !(mesh_supported[size_t(a)] && mesh_supported[size_t(b)]);
+    out.aligned[e] = open;
+    out.any_open = out.any_open || open;
+  }
+  if (!out.any_open)
+    for (size_t e = 0; e < out.aligned.size(); ++e) out.aligned[e] = mesh.constrained_edge_curve[e] < kInteriorCurveBase;
+  return out;
+}
+
+Eigen::MatrixX2d course_directions(const DomainMesh& mesh, const Eigen::VectorXcd& F2, const Eigen::MatrixX2d& points,
+                                   const std::string& /*where*/) {
+  const double cell = std::max(mesh.mean_edge_length, kMinCell);
+  Grid grid;
+  for (Eigen::Index v = 0; v < mesh.V.rows(); ++v)
+    grid[{int(std::floor(mesh.V(v, 0) / cell)), int(std::floor(mesh.V(v, 1) / cell))}].push_back(int(v));
+  Eigen::MatrixX2d fdir(points.rows(), 2);
+  for (Eigen::Index v = 0; v < points.rows(); ++v) {
+    const int best = nearest_in_rings(grid, mesh.V, points.row(v).transpose(), cell);
+    const double th = std::arg(F2[best]) / 2.0;
+    fdir.row(v) << std::cos(th), std::sin(th);
+  }
+  return fdir;
+}
+
+std::vector<double> edge_scores(const Eigen::MatrixX2d& points, const std::vector<std::array<int, 2>>& edges,
+                                const Eigen::MatrixX2d& fdir) {
+  std::vector<double> score(edges.size());
+  for (size_t e = 0; e < edges.size(); ++e) {
+    const auto [a, b] = edges[e];
+    const Eigen::Vector2d ed = (points.row(b) - points.row(a)).normalized();
+    std::complex<double> fa = std::polar(1.0, 2 * std::atan2(fdir(a, 1), fdir(a, 0))),
+                         fb = std::polar(1.0, 2 * std::atan2(fdir(b, 1), fdir(b, 0)));
+    const double th = std::arg(fa + fb) / 2.0;
+    score[e] = std::abs(ed.dot(Eigen::Vector2d(std::cos(th), std::sin(th))));
+  }
+  return score;
+}
+
+}  // namespace masonry::gen
