@@ -22,8 +22,11 @@ CourseConstraints course_constraints(const DomainMesh& mesh, const std::vector<c
 
 /// Unit course directions (#points x 2) at `points` (plan): the direction arg(F2)/2 of the 2-RoSy
 /// field `F2` (per domain-mesh vertex, the field's square) at the domain-mesh vertex nearest to
-/// each point, searched in a bucket grid of the mesh's mean edge length (growing square rings,
-/// up to 63 cells; the first ring holding any vertex decides).
+/// each point, searched in a bucket grid of the mesh's mean edge length first (growing
+/// square rings, up to 63 cells; the first ring holding any vertex decides), else (nothing in
+/// the rings, or coordinates beyond 2^30 cells) among all vertices.
+/// \throws InvalidInput naming `where`: the mesh has no vertices, `F2` does not match it, or a
+/// point or mesh vertex is not finite.
 Eigen::MatrixX2d course_directions(const DomainMesh& mesh, const Eigen::VectorXcd& F2, const Eigen::MatrixX2d& points,
                                    const std::string& where);
 

@@ -14,6 +14,7 @@
 #include "generator/blocks/polygons.h"
 #include "generator/blocks/quad_mesh.h"
 #include "generator/core/errors.h"
+#include "generator/form/domain_mesh.h"
 #include "generator/tna/metrics.h"
 #include "generator/io/scene.h"
 #include "generator/blocks/tessellation.h"
@@ -202,6 +203,63 @@ TEST(QuadMesh, RadiusOfCurvatureOfASphereIsItsRadius) {
 }
 
 // --- the course field ------------------------------------------------------------------------
+
+// Regression: the nearest-vertex search used to stop after 63 grid rings with no vertex found
+// and then read F2[-1]. Here the grid cell (the mean edge length) is 1 mm and the points lie
+// 0.2 m and more from every mesh vertex; the answer is the field at the truly nearest vertex.
+TEST(CourseField, NearestVertexBeyondTheGridRings) {
+  DomainMesh mesh;
+  mesh.V.resize(3, 2);
+  mesh.V << 0, 0, 1, 0, 0, 1;
+  mesh.F.resize(1, 3);
+  mesh.F << 0, 1, 2;
+  mesh.mean_edge_length = 1e-3;
+  const double th[3] = {0.0, M_PI / 3, -M_PI / 4};  // course directions, as lines in (-90°, 90°]
+  Eigen::VectorXcd F2(3);
+  for (int i = 0; i < 3; ++i) F2[i] = std::polar(1.0, 2 * th[i]);
+  Eigen::MatrixX2d pts(3, 2);
+  pts << 0.0004, 0.0003,  // next to vertex 0: found in the first ring
+      0.9, 0.2,           // 0.22 m from vertex 1: 220 cells away
+      0.1, 0.7;           // 0.32 m from vertex 2
+  const Eigen::MatrixX2d dir = course_directions(mesh, F2, pts, "test");
+  const int nearest[3] = {0, 1, 2};
+  for (int p = 0; p < 3; ++p) {
+    EXPECT_NEAR(dir(p, 0), std::cos(th[nearest[p]]), 1e-12) << p;
+    EXPECT_NEAR(dir(p, 1), std::sin(th[nearest[p]]), 1e-12) << p;
+  }
+  Eigen::MatrixX2d bad(1, 2);
+  bad << std::nan(""), 0.0;
+  EXPECT_THROW(course_directions(mesh, F2, bad, "test"), masonry::InvalidInput);
+  EXPECT_THROW(course_directions(DomainMesh{}, Eigen::VectorXcd(), pts, "test"), masonry::InvalidInput);
+}
+
+// The same through tessellate: 1000 boundary vertices crowded into the first centimetre of a
+// square's bottom edge make the domain mesh's mean edge length (the grid cell) some 300 times
+// shorter than its triangles far from the cluster, so pattern vertices there have no mesh
+// vertex within 63 cells (this read F2[-1]; a sanitizer build reports it). The blocks must be
+// valid and fill the shell.
+TEST(CourseField, DenseBoundaryClusterStillGivesValidBlocks) {
+  Domain d;
+  d.outer.push_back({-1, -1});
+  for (int i = 1; i <= 1000; ++i) d.outer.push_back({-1 + 0.01 * i / 1001.0, -1});
+  for (Eigen::Vector2d p : {Eigen::Vector2d(1, -1), Eigen::Vector2d(1, 1), Eigen::Vector2d(-1, 1)}) d.outer.push_back(p);
+  DomainMeshOptions mo;
+  mo.min_vertices = 200;
+  const DomainMesh m = mesh_domain(d, {}, {}, mo, "cluster");
+  double longest = 0;
+  for (Eigen::Index t = 0; t < m.F.rows(); ++t)
+    for (int k = 0; k < 3; ++k) longest = std::max(longest, (m.V.row(m.F(t, k)) - m.V.row(m.F(t, (k + 1) % 3))).norm());
+  ASSERT_GT(longest, 2 * 63 * m.mean_edge_length) << "the mesh is not graded enough to exercise the fallback";
+  auto S = make_expression_field("1.2 - 0.35*(x^2 + y^2)");
+  TessellationOptions o;
+  o.count = 40;
+  o.thickness = 0.05;
+  o.domain_vertices = 200;
+  const ShellBlocks t = tessellate(d, *S, {SupportSpec{SupportSpec::Kind::BoundaryAll, {}}}, o, "cluster");
+  EXPECT_EQ(t.metrics.invalid_solids, 0);
+  EXPECT_NEAR(t.metrics.volume_sum / t.metrics.shell_volume, 1.0, 0.01);
+  EXPECT_NEAR(t.metrics.blocks, 40, 10);
+}
 
 TEST(CourseField, ScoresAreAbsoluteCosinesToTheCourses) {
   // Uniform field along 20°; edges along 20°, 110°, 65° and 200° score 1, 0, cos 45° and 1.
