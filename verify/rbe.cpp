@@ -127,161 +127,241 @@ std::vector<Interface> find_interfaces(const gen::BlockAssembly& as, double tol)
   return out;
 }
 
-RbeResult solve_rbe(const gen::BlockAssembly& as, const std::vector<Interface>& ifs, LoadPattern pattern, int load_block,
-                    const RbeOptions& o) {
-  const auto t0 = std::chrono::steady_clock::now();
-  RbeResult res;
-  const int nb = static_cast<int>(as.blocks.size());
-  if (nb == 0) throw InvalidInput("assembly has no blocks");
+namespace {
+
+constexpr double kGravity = 9.81;  // [m/s²]
+
+void check_rbe_input(const gen::BlockAssembly& as, const std::vector<Interface>& ifs, const RbeOptions& o) {
+  if (as.blocks.empty()) throw InvalidInput("assembly has no blocks");
   if (ifs.empty()) throw InvalidInput("no interfaces: the blocks touch nothing");
   if (as.friction < 0) throw InvalidInput("friction must be >= 0");
   if (o.pyramid_sides < 3) throw InvalidInput("pyramid needs >= 3 sides");
   if (std::none_of(ifs.begin(), ifs.end(), [](const Interface& f) { return f.b < 0; }))
     throw InvalidInput("no block touches a support: nothing can carry the weight");
-  const double g = 9.81, L = as.characteristic_length_m;
-  std::vector<double> weight(nb);
-  std::vector<Eigen::Vector3d> centroid(nb);
-  double W = 0;
+}
+
+struct BlockWeights {
+  std::vector<double> weight;            // [N]
+  std::vector<Eigen::Vector3d> centroid;
+  double total = 0.0;                    // W [N]
+};
+
+BlockWeights block_weights(const gen::BlockAssembly& as) {
+  const int nb = static_cast<int>(as.blocks.size());
+  BlockWeights w;
+  w.weight.resize(nb);
+  w.centroid.resize(nb);
   for (int i = 0; i < nb; ++i) {
     const gen::MassProperties mp = gen::mass_properties(as.blocks[i]);
     if (!(mp.volume > 0)) throw InvalidInput("block " + std::to_string(i) + " has zero or negative volume");
-    weight[i] = mp.volume * as.density_kg_m3 * g;
-    centroid[i] = mp.centroid;
-    W += weight[i];
+    w.weight[i] = mp.volume * as.density_kg_m3 * kGravity;
+    w.centroid[i] = mp.centroid;
+    w.total += w.weight[i];
   }
-  res.total_weight_N = W;
-  if (pattern == LoadPattern::PointLoad) {
-    if (load_block < 0) load_block = as.load_block >= 0 ? as.load_block : nb / 2;
-    if (load_block >= nb) throw InvalidInput("load block out of range");
-  }
-  // Columns: per interface vertex, m generators α_j >= 0 of the inscribed friction pyramid
-  // (force α_j (n + μ (cos φ_j u + sin φ_j v)), edges on the Coulomb cone) and a tension slack
-  // t >= 0 (force -t n, off unless self-weight is infeasible); then λ. Rows: 6 per block
-  // (forces / mean block weight, moments / (that x L)) — the generator form keeps the LP small (no friction rows).
-  const int m = o.pyramid_sides, per = m + 1;
-  const double unit = W / nb;  // force unit: the mean block weight (rows of order 1)
-  std::vector<int> first(ifs.size());
-  int ncol = 0;
-  for (size_t I = 0; I < ifs.size(); ++I) first[I] = ncol, ncol += per * static_cast<int>(ifs[I].polygon.size());
-  const int lam = ncol++;
+  return w;
+}
+
+// The LP in triplet form. Columns: per interface vertex, m generators α_j >= 0 of the inscribed
+// friction pyramid (force α_j (n + μ (cos φ_j u + sin φ_j v)), edges on the Coulomb cone) and a
+// tension slack t >= 0 (force -t n, off unless self-weight is infeasible); then λ. Rows: 6 per
+// block (forces / mean block weight, moments / (that x L)) — the generator form keeps the LP
+// small (no friction rows).
+struct RbeLp {
+  int m = 0, per = 0;      // pyramid sides; columns per interface vertex (m generators + slack)
+  std::vector<int> first;  // first column of each interface
+  int lam = 0, nrow = 0, ncol = 0;
   std::vector<int> ri, ci;
-  std::vector<double> val, rlo, rhi;
-  auto add = [&](int r, int c, double v) {
+  std::vector<double> val, rlo, rhi, clo, chi, obj;
+  void add(int r, int c, double v) {
     if (v != 0.0) ri.push_back(r), ci.push_back(c), val.push_back(v);
-  };
-  for (int i = 0; i < nb; ++i) {
-    const double rhs[6] = {0, 0, weight[i] / unit, 0, 0, 0};  // Σ F + λ P = -G = +w ẑ; Σ M = 0
-    for (double v : rhs) rlo.push_back(v), rhi.push_back(v);
   }
-  const int nrow = 6 * nb;
-  std::vector<Eigen::Vector3d> gen_dir(per);
-  // the m pyramid edges (on the Coulomb cone) and the tension direction of interface f
-  auto generators = [&](const Interface& f) {
-    for (int j = 0; j < m; ++j) {
-      const double phi = 2 * M_PI * j / m;
-      gen_dir[j] = f.normal + as.friction * (std::cos(phi) * f.u + std::sin(phi) * f.v);
-    }
-    gen_dir[m] = -f.normal;
-  };
+  int column(size_t I, size_t k) const { return first[I] + per * static_cast<int>(k); }  // vertex k's first
+  int tension(size_t I, size_t k) const { return column(I, k) + m; }
+};
+
+RbeLp column_layout(const std::vector<Interface>& ifs, int pyramid_sides) {
+  RbeLp lp;
+  lp.m = pyramid_sides, lp.per = lp.m + 1;
+  lp.first.resize(ifs.size());
+  for (size_t I = 0; I < ifs.size(); ++I) lp.first[I] = lp.ncol, lp.ncol += lp.per * static_cast<int>(ifs[I].polygon.size());
+  lp.lam = lp.ncol++;
+  return lp;
+}
+
+// Σ F + λ P = -G = +w ẑ; Σ M = 0, per block (in force units `unit`).
+void equilibrium_rows(RbeLp& lp, const BlockWeights& w, double unit) {
+  for (double wi : w.weight) {
+    const double rhs[6] = {0, 0, wi / unit, 0, 0, 0};
+    for (double v : rhs) lp.rlo.push_back(v), lp.rhi.push_back(v);
+  }
+  lp.nrow = 6 * static_cast<int>(w.weight.size());
+}
+
+// The m pyramid edges (on the Coulomb cone) and the tension direction of interface f.
+std::vector<Eigen::Vector3d> pyramid_generators(const Interface& f, double friction, int m) {
+  std::vector<Eigen::Vector3d> gen_dir(m + 1);
+  for (int j = 0; j < m; ++j) {
+    const double phi = 2 * M_PI * j / m;
+    gen_dir[j] = f.normal + friction * (std::cos(phi) * f.u + std::sin(phi) * f.v);
+  }
+  gen_dir[m] = -f.normal;
+  return gen_dir;
+}
+
+// Each generator's force and moment (arm / L) on block a (+) and block b (-; supports skipped).
+void friction_pyramid_columns(RbeLp& lp, const std::vector<Interface>& ifs, const BlockWeights& w, double friction, double L) {
   for (size_t I = 0; I < ifs.size(); ++I) {
     const Interface& f = ifs[I];
-    generators(f);
+    const std::vector<Eigen::Vector3d> gen_dir = pyramid_generators(f, friction, lp.m);
     for (size_t k = 0; k < f.polygon.size(); ++k) {
-      const int c0 = first[I] + per * static_cast<int>(k);
+      const int c0 = lp.column(I, k);
       for (int side = 0; side < 2; ++side) {
         const int blk = side == 0 ? f.a : f.b;
         if (blk < 0) continue;  // support
         const double sgn = side == 0 ? 1.0 : -1.0;
-        const Eigen::Vector3d arm = (f.polygon[k] - centroid[blk]) / L;
-        for (int d = 0; d < per; ++d) {
+        const Eigen::Vector3d arm = (f.polygon[k] - w.centroid[blk]) / L;
+        for (int d = 0; d < lp.per; ++d) {
           const Eigen::Vector3d F = sgn * gen_dir[d];
           const Eigen::Vector3d M = arm.cross(F);
-          for (int r = 0; r < 3; ++r) add(6 * blk + r, c0 + d, F[r]), add(6 * blk + 3 + r, c0 + d, M[r]);
+          for (int r = 0; r < 3; ++r) lp.add(6 * blk + r, c0 + d, F[r]), lp.add(6 * blk + 3 + r, c0 + d, M[r]);
         }
       }
     }
   }
-  if (pattern == LoadPattern::PointLoad) add(6 * load_block + 2, lam, -W / unit);  // downward, λ W
+}
+
+// The load pattern P in λ's column.
+void load_column(RbeLp& lp, LoadPattern pattern, int load_block, const BlockWeights& w, double unit) {
+  if (pattern == LoadPattern::PointLoad) lp.add(6 * load_block + 2, lp.lam, -w.total / unit);  // downward, λ W
   if (pattern == LoadPattern::Horizontal)
-    for (int i = 0; i < nb; ++i) add(6 * i + 0, lam, weight[i] / unit);
-  std::vector<double> clo(ncol, 0.0), chi(ncol, COIN_DBL_MAX), obj(ncol, 0.0);
+    for (size_t i = 0; i < w.weight.size(); ++i) lp.add(6 * static_cast<int>(i) + 0, lp.lam, w.weight[i] / unit);
+}
+
+// Column bounds and objective: generators >= 0, no tension, 0 <= λ <= max (0 without a load); maximise λ.
+void bounds_and_objective(RbeLp& lp, const std::vector<Interface>& ifs, LoadPattern pattern, double max_load_factor) {
+  lp.clo.assign(lp.ncol, 0.0), lp.chi.assign(lp.ncol, COIN_DBL_MAX), lp.obj.assign(lp.ncol, 0.0);
   for (size_t I = 0; I < ifs.size(); ++I)
-    for (size_t k = 0; k < ifs[I].polygon.size(); ++k) chi[first[I] + per * static_cast<int>(k) + m] = 0.0;  // no tension
-  chi[lam] = pattern == LoadPattern::None ? 0.0 : o.max_load_factor;
-  obj[lam] = -1.0;  // maximise λ
-  res.variables = ncol;
-  res.constraints = nrow;
-  auto solve = [&](ClpSimplex& model) {
-    CoinPackedMatrix M(true, ri.data(), ci.data(), val.data(), static_cast<CoinBigIndex>(val.size()));
-    M.setDimensions(nrow, ncol);
-    model.setLogLevel(0);
-    model.loadProblem(M, clo.data(), chi.data(), obj.data(), rlo.data(), rhi.data());
-    model.scaling(0);  // rows are already of order 1; CLP's scaling cost 1.3-1.8x here
-    model.dual();  // (measured: primal, barrier, sprint, initialSolve, Dantzig pricing no faster)
-    return model.status();
-  };
-  ClpSimplex model;
-  int status = solve(model);
+    for (size_t k = 0; k < ifs[I].polygon.size(); ++k) lp.chi[lp.tension(I, k)] = 0.0;  // no tension
+  lp.chi[lp.lam] = pattern == LoadPattern::None ? 0.0 : max_load_factor;
+  lp.obj[lp.lam] = -1.0;  // maximise λ
+}
+
+// Slack form for an assembly infeasible under self-weight: tension allowed, its sum minimised, λ = 0.
+void tension_slack_objective(RbeLp& lp, const std::vector<Interface>& ifs) {
+  std::fill(lp.obj.begin(), lp.obj.end(), 0.0);
+  for (size_t I = 0; I < ifs.size(); ++I)
+    for (size_t k = 0; k < ifs[I].polygon.size(); ++k) {
+      const int c = lp.tension(I, k);
+      lp.chi[c] = COIN_DBL_MAX;
+      lp.obj[c] = 1.0;
+    }
+  lp.chi[lp.lam] = 0.0;
+}
+
+int solve_lp(const RbeLp& lp, ClpSimplex& model) {
+  CoinPackedMatrix M(true, lp.ri.data(), lp.ci.data(), lp.val.data(), static_cast<CoinBigIndex>(lp.val.size()));
+  M.setDimensions(lp.nrow, lp.ncol);
+  model.setLogLevel(0);
+  model.loadProblem(M, lp.clo.data(), lp.chi.data(), lp.obj.data(), lp.rlo.data(), lp.rhi.data());
+  model.scaling(0);  // rows are already of order 1; CLP's scaling cost 1.3-1.8x here
+  model.dual();  // (measured: primal, barrier, sprint, initialSolve, Dantzig pricing no faster)
+  return model.status();
+}
+
+// Resultant, centre of pressure, hinge and sliding flags of interface I at the LP solution x.
+InterfaceForce interface_force(const RbeLp& lp, size_t I, const Interface& f, const double* x, double unit, double friction) {
+  const std::vector<Eigen::Vector3d> gen_dir = pyramid_generators(f, friction, lp.m);
+  InterfaceForce F;
+  double fsum = 0;
+  Eigen::Vector3d cp = Eigen::Vector3d::Zero();
+  for (size_t k = 0; k < f.polygon.size(); ++k) {
+    const int c0 = lp.column(I, k);
+    Eigen::Vector3d fk = Eigen::Vector3d::Zero();
+    for (int d = 0; d < lp.per; ++d) fk += x[c0 + d] * unit * gen_dir[d];
+    F.resultant += fk;
+    const double fn = fk.dot(f.normal);
+    fsum += fn;
+    cp += fn * f.polygon[k];
+  }
+  F.normal_N = fsum;
+  F.centre_of_pressure = std::abs(fsum) > 0 ? Eigen::Vector3d(cp / fsum) : f.centroid;
+  F.eccentricity = (F.centre_of_pressure - f.centroid).norm() / std::sqrt(f.area);
+  // hinge: the centre of pressure sits on the interface boundary (the joint opens about it)
+  double boundary = INFINITY;
+  for (size_t k = 0; k < f.polygon.size(); ++k) {
+    const Eigen::Vector3d p = f.polygon[k], q = f.polygon[(k + 1) % f.polygon.size()];
+    const double t = std::clamp((F.centre_of_pressure - p).dot(q - p) / (q - p).squaredNorm(), 0.0, 1.0);
+    boundary = std::min(boundary, (p + t * (q - p) - F.centre_of_pressure).norm());
+  }
+  F.hinge = fsum > 0 && boundary <= 1e-6 * std::sqrt(f.area);
+  // sliding: the interface's resultant shear at the (inscribed) friction limit; per-vertex
+  // limits are not a mechanism (a basic LP solution spreads shear arbitrarily)
+  const double shear = (F.resultant - F.resultant.dot(f.normal) * f.normal).norm();
+  F.sliding = fsum > 0 && shear >= friction * std::cos(M_PI / lp.m) * fsum * (1 - 1e-6);
+  return F;
+}
+
+// The LP, then (self-weight infeasible) its tension-slack form: status, feasible, load factor,
+// tension needed (Σ slack in force units `unit`, over the total weight W); `model` holds the
+// solution used.
+void solve(RbeLp& lp, const std::vector<Interface>& ifs, LoadPattern pattern, double max_load_factor, double unit,
+           double W, ClpSimplex& model, RbeResult& res) {
+  const int status = solve_lp(lp, model);
   if (status == 1) {  // infeasible under self-weight: minimal tension (slack form)
     res.feasible = false;
     res.status = "infeasible";
-    std::fill(obj.begin(), obj.end(), 0.0);
-    for (size_t I = 0; I < ifs.size(); ++I)
-      for (size_t k = 0; k < ifs[I].polygon.size(); ++k) {
-        const int c = first[I] + per * static_cast<int>(k) + m;
-        chi[c] = COIN_DBL_MAX;
-        obj[c] = 1.0;
-      }
-    chi[lam] = 0.0;
+    tension_slack_objective(lp, ifs);
     ClpSimplex slack;
-    if (solve(slack) != 0) throw std::runtime_error("CLP: the tension-slack problem failed");
+    if (solve_lp(lp, slack) != 0) throw std::runtime_error("CLP: the tension-slack problem failed");
     res.tension_needed = slack.objectiveValue() * unit / W;
     model = slack;
   } else if (status == 0) {
     res.feasible = true;
-    const double lamv = model.primalColumnSolution()[lam];
+    const double lamv = model.primalColumnSolution()[lp.lam];
     res.load_factor = pattern == LoadPattern::None ? 0.0 : lamv;
     res.status = pattern == LoadPattern::None ? "feasible"
-                 : (lamv >= o.max_load_factor * (1 - 1e-9) ? "unbounded" : "collapse_load");
+                 : (lamv >= max_load_factor * (1 - 1e-9) ? "unbounded" : "collapse_load");
   } else {
     throw std::runtime_error("CLP returned status " + std::to_string(status));
   }
-  // forces at the solution
-  const double* x = model.primalColumnSolution();
+}
+
+// Interface resultants at the solution x, with the hinge and sliding counts.
+void extract_forces(const RbeLp& lp, const std::vector<Interface>& ifs, const double* x, double unit, double friction,
+                    RbeResult& res) {
   for (size_t I = 0; I < ifs.size(); ++I) {
-    const Interface& f = ifs[I];
-    generators(f);
-    InterfaceForce F;
-    double fsum = 0;
-    Eigen::Vector3d cp = Eigen::Vector3d::Zero();
-    for (size_t k = 0; k < f.polygon.size(); ++k) {
-      const int c0 = first[I] + per * static_cast<int>(k);
-      Eigen::Vector3d fk = Eigen::Vector3d::Zero();
-      for (int d = 0; d < per; ++d) fk += x[c0 + d] * unit * gen_dir[d];
-      F.resultant += fk;
-      const double fn = fk.dot(f.normal);
-      fsum += fn;
-      cp += fn * f.polygon[k];
-    }
-    F.normal_N = fsum;
-    F.centre_of_pressure = std::abs(fsum) > 0 ? Eigen::Vector3d(cp / fsum) : f.centroid;
-    F.eccentricity = (F.centre_of_pressure - f.centroid).norm() / std::sqrt(f.area);
-    // hinge: the centre of pressure sits on the interface boundary (the joint opens about it)
-    double boundary = INFINITY;
-    for (size_t k = 0; k < f.polygon.size(); ++k) {
-      const Eigen::Vector3d p = f.polygon[k], q = f.polygon[(k + 1) % f.polygon.size()];
-      const double t = std::clamp((F.centre_of_pressure - p).dot(q - p) / (q - p).squaredNorm(), 0.0, 1.0);
-      boundary = std::min(boundary, (p + t * (q - p) - F.centre_of_pressure).norm());
-    }
-    F.hinge = fsum > 0 && boundary <= 1e-6 * std::sqrt(f.area);
-    // sliding: the interface's resultant shear at the (inscribed) friction limit; per-vertex
-    // limits are not a mechanism (a basic LP solution spreads shear arbitrarily)
-    const double shear = (F.resultant - F.resultant.dot(f.normal) * f.normal).norm();
-    F.sliding = fsum > 0 && shear >= as.friction * std::cos(M_PI / o.pyramid_sides) * fsum * (1 - 1e-6);
-    res.hinges += F.hinge;
-    res.sliding += F.sliding;
-    res.forces.push_back(F);
+    res.forces.push_back(interface_force(lp, I, ifs[I], x, unit, friction));
+    res.hinges += res.forces.back().hinge;
+    res.sliding += res.forces.back().sliding;
   }
+}
+
+}  // namespace
+
+RbeResult solve_rbe(const gen::BlockAssembly& as, const std::vector<Interface>& ifs, LoadPattern pattern, int load_block,
+                    const RbeOptions& o) {
+  const auto t0 = std::chrono::steady_clock::now();
+  RbeResult res;
+  check_rbe_input(as, ifs, o);
+  const int nb = static_cast<int>(as.blocks.size());
+  const double L = as.characteristic_length_m;
+  const BlockWeights w = block_weights(as);
+  res.total_weight_N = w.total;
+  if (pattern == LoadPattern::PointLoad) {
+    if (load_block < 0) load_block = as.load_block >= 0 ? as.load_block : nb / 2;
+    if (load_block >= nb) throw InvalidInput("load block out of range");
+  }
+  const double unit = w.total / nb;  // force unit: the mean block weight (rows of order 1)
+  RbeLp lp = column_layout(ifs, o.pyramid_sides);
+  equilibrium_rows(lp, w, unit);
+  friction_pyramid_columns(lp, ifs, w, as.friction, L);
+  load_column(lp, pattern, load_block, w, unit);
+  bounds_and_objective(lp, ifs, pattern, o.max_load_factor);
+  res.variables = lp.ncol;
+  res.constraints = lp.nrow;
+  ClpSimplex model;
+  solve(lp, ifs, pattern, o.max_load_factor, unit, w.total, model, res);
+  extract_forces(lp, ifs, model.primalColumnSolution(), unit, as.friction, res);
   res.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }

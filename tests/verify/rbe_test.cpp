@@ -110,6 +110,35 @@ TEST(Rbe, ArchLoadFactorsAreFiniteAndMonotone) {
   EXPECT_GE(a.hinges, 3) << "a mechanism needs hinges";
 }
 
+// Newton at the solution: for every block the interface resultants (+ on block a, - on block b)
+// carry its weight, plus λ W at the loaded block. Stack of boxes: weight = L h depth ρ g.
+TEST(Rbe, ResultantsBalanceWeightAndLoad) {
+  sim::StackParams p;
+  p.overhang_fraction = 0.5;
+  const auto a = sim::make_stack(p);
+  const auto I = find_interfaces(a);
+  const double w = p.length * p.height * p.depth * a.density_kg_m3 * 9.81;
+  for (LoadPattern pattern : {LoadPattern::None, LoadPattern::PointLoad}) {
+    const RbeResult r = solve_rbe(a, I, pattern, 1);
+    ASSERT_TRUE(r.feasible);
+    EXPECT_NEAR(r.total_weight_N, p.blocks * w, 1e-9 * w);
+    ASSERT_EQ(r.forces.size(), I.size());
+    std::vector<Eigen::Vector3d> sum(size_t(p.blocks), Eigen::Vector3d::Zero());
+    for (size_t k = 0; k < I.size(); ++k) {
+      sum[size_t(I[k].a)] += r.forces[k].resultant;
+      if (I[k].b >= 0) sum[size_t(I[k].b)] -= r.forces[k].resultant;
+      EXPECT_GE(r.forces[k].normal_N, -1e-9 * w) << "compression only";
+    }
+    for (int b = 0; b < p.blocks; ++b) {
+      const double load = pattern == LoadPattern::PointLoad && b == 1 ? r.load_factor * p.blocks * w : 0.0;
+      EXPECT_NEAR((sum[size_t(b)] - Eigen::Vector3d(0, 0, w + load)).norm(), 0.0, 1e-6 * (w + load)) << b;
+    }
+    if (pattern == LoadPattern::PointLoad) {
+      EXPECT_GT(r.load_factor, 0.0);
+    }
+  }
+}
+
 TEST(Rbe, BadInput) {
   sim::ArchParams p;
   auto a = sim::make_arch(p);
