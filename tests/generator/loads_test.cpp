@@ -5,6 +5,8 @@
 // the median theorem for a triangle (each vertex gets one third, whatever its shape).
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include <cmath>
 #include <random>
 
