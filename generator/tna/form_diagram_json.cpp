@@ -1,9 +1,11 @@
 // read_form_diagram_json of form_diagram.h: the neutral JSON of shared/peer-cases.
 #include <cmath>
 #include <fstream>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "generator/core/errors.h"
+#include "generator/core/json_reader.h"
 #include "generator/tna/form_diagram.h"
 
 namespace masonry::gen {
@@ -26,12 +28,9 @@ T get_field(const Json& j, const std::string& key, const std::string& where) {
 FormDiagram read_form_diagram_json(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw IoError(path + ": cannot open form diagram file");
-  Json j;
-  try {
-    j = Json::parse(in);
-  } catch (const Json::parse_error& e) {
-    throw InvalidInput(path + ": malformed JSON: " + e.what());
-  }
+  std::stringstream text;
+  text << in.rdbuf();
+  const Json j = parse_json(text.str(), path);  // the one reader's parser: depth limit, number range
   if (!j.is_object()) throw InvalidInput(path + ": form diagram must be a JSON object");
   const auto verts = get_field<std::vector<std::vector<double>>>(j, "vertices", path);
   const auto faces = get_field<std::vector<std::vector<int>>>(j, "faces", path);
