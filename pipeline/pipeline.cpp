@@ -230,8 +230,8 @@ TargetRun run_target(const std::string& text, const std::string& path, const Run
 sim::AssemblyScene load_assembly_scene(const std::string& path, const std::vector<std::string>& sets,
                                        const std::string& without_assembly, const RunOptions& ro) {
   const std::string text = scene_text(path, sets);
-  (void)parse_json(text, path);  // malformed or too deep: say so, not "no assembly"
-  if (!sim::has_assembly(text)) throw InvalidInput(path + ": " + without_assembly);
+  // parsed once here so that malformed or too deep JSON is reported as such, not as "no assembly"
+  if (!parse_json(text, path).contains("assembly")) throw InvalidInput(path + ": " + without_assembly);
   sim::AssemblyScene sc = sim::parse_assembly_scene(text, path);
   ro.warn(path, sc.warnings);
   return sc;
