@@ -19,7 +19,7 @@ target_include_directories(masonry_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(masonry_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE stb)
 
 add_library(masonry_tna tna/form_diagram.cpp tna/form_diagram_json.cpp tna/reciprocal.cpp tna/loads.cpp
-                        tna/vertical.cpp tna/best_fit.cpp tna/metrics.cpp tna/hausdorff_cgal.cpp)
+                        tna/vertical.cpp tna/best_fit.cpp tna/equilibrium_fit.cpp tna/metrics.cpp tna/hausdorff_cgal.cpp)
 add_library(masonry::tna ALIAS masonry_tna)
 target_link_libraries(masonry_tna PUBLIC masonry::core PRIVATE SuiteSparse::CHOLMOD CGAL::CGAL)
 

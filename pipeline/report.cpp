@@ -121,6 +121,13 @@ Json fit_report(const FitStage& f, const std::string& command) {
   r["max_force_density"] = f.net.w.size() ? f.net.w.maxCoeff() : 0.0;
   r["load_model"] = f.scene.loads == gen::LoadModel::Surface ? "surface" : "projected";
   r["load_iterations"] = f.net.load_iterations;
+  r["fit_method"] = f.scene.fit.method == gen::BestFitOptions::Method::Equilibrium ? "equilibrium" : "reciprocal";
+  r["load_mismatch"] = nan_to_null(f.net.load_mismatch);
+  r["max_plan_move"] = nan_to_null(f.net.max_plan_move / f.diagonal);
+  r["max_height_deviation"] = nan_to_null(f.net.max_height_deviation / f.diagonal);
+  r["support_group_reaction"] = nan_to_null(f.net.support_group_reaction);
+  r["gradient_norm"] = nan_to_null(f.net.gradient_norm);
+  r["zero_force_edges"] = f.net.exact.zero_force_edges;
   r["total_load_N"] = f.net.loads.sum();
   r["reciprocal"] = {{"method", f.net.initial_reciprocal.method},
                      {"iterations", f.net.initial_reciprocal.iterations},

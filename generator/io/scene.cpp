@@ -38,7 +38,7 @@ const JsonReader::Schema& schema() {
       {"/fit",
        {"max_angle_deg", "beta", "reciprocal_method", "reciprocal_max_iterations", "anderson_depth", "max_iterations",
         "relative_tolerance", "patience", "move_form", "min_force_density_rel", "hausdorff_refine", "descent",
-        "lbfgs_memory", "rms_height_tolerance"}},
+        "lbfgs_memory", "rms_height_tolerance", "method", "plan_weight", "reach_tolerance", "max_load_passes", "cg_iterations", "stall_tolerance", "max_force_density_bound"}},
   };
   return s;
 }
@@ -397,6 +397,19 @@ void read_fit(const Json& j, const Reader& r, Scene& sc) {
     else r.fail("/fit/descent", "expected \"lbfgs\" or \"gradient\"");
   }
   fo.lbfgs_memory = r.integer(f, "lbfgs_memory", P, fo.lbfgs_memory, 1, 100);
+  if (f.contains("method")) {
+    const std::string m = r.string(f["method"], "/fit/method");
+    if (m == "equilibrium") fo.method = BestFitOptions::Method::Equilibrium;
+    else if (m == "reciprocal") fo.method = BestFitOptions::Method::Reciprocal;
+    else r.fail("/fit/method", "expected \"equilibrium\" or \"reciprocal\"");
+  }
+  if (f.contains("plan_weight")) fo.plan_weight = r.positive(f["plan_weight"], "/fit/plan_weight");
+  if (f.contains("reach_tolerance")) fo.reach_tolerance_rel = r.positive(f["reach_tolerance"], "/fit/reach_tolerance");
+  fo.max_load_passes = r.integer(f, "max_load_passes", P, fo.max_load_passes, 1, 1000);
+  fo.cg_iterations = r.integer(f, "cg_iterations", P, fo.cg_iterations, 1, 100000);
+  if (f.contains("max_force_density_bound"))
+    fo.max_force_density_bound = r.positive(f["max_force_density_bound"], "/fit/max_force_density_bound");
+  if (f.contains("stall_tolerance")) fo.stall_tolerance = r.positive(f["stall_tolerance"], "/fit/stall_tolerance");
   if (f.contains("min_force_density_rel"))
     fo.min_force_density_rel = r.positive(f["min_force_density_rel"], "/fit/min_force_density_rel");
   if (f.contains("hausdorff_refine")) sc.hausdorff_refine = r.integer(f["hausdorff_refine"], "/fit/hausdorff_refine", 1, 64);

@@ -3,9 +3,10 @@
 
 #include <chrono>
 #include <cmath>
-#include <deque>
 
 #include "generator/core/errors.h"
+#include "generator/tna/equilibrium_fit.h"
+#include "generator/tna/lbfgs.h"
 #include "generator/tna/vertical.h"
 
 namespace masonry::gen {
@@ -90,7 +91,6 @@ namespace {
 
 constexpr double kTiny = 1e-300;          // guards against division by zero
 constexpr double kZeroResidual = 1e-12;   // × plan diagonal per vertex: the fit is exact
-constexpr double kCurvaturePair = 1e-12;  // L-BFGS: (s, y) kept when s·y exceeds this · |s||y|
 
 void not_spd() { throw SolverError("vertical equilibrium matrix not SPD"); }
 
@@ -151,8 +151,8 @@ bool initial_scale(VerticalSolver& solver, const TnaTopology& topo, const Height
   return true;
 }
 
-// Search directions: steepest descent, or L-BFGS (two-loop recursion over the last
-// `memory` (s, y) pairs), which restarts from -g when it is not a descent direction.
+// Search directions: steepest descent, or L-BFGS (detail::Lbfgs), which restarts from -g
+// when it is not a descent direction.
 class Directions {
  public:
   Directions(bool lbfgs, int memory) : lbfgs_(lbfgs), memory_(memory) {}
@@ -161,51 +161,18 @@ class Directions {
   // last step for steepest descent once set).
   Eigen::VectorXd next(const Eigen::VectorXd& w, const Eigen::VectorXd& g, double gmax, double initial_step,
                        double& lambda) {
-    Eigen::VectorXd d = -g;
     if (lbfgs_) {
-      d = lbfgs_direction(w, g);
-      lambda = S.empty() ? initial_step * w.mean() / gmax : 1.0;
-    } else if (lambda <= 0) {
-      lambda = initial_step * w.mean() / gmax;
+      const Eigen::VectorXd d = memory_.direction(w, g);
+      lambda = memory_.empty() ? initial_step * w.mean() / gmax : 1.0;
+      return d;
     }
-    w_prev = w;
-    g_prev = g;
-    return d;
+    if (lambda <= 0) lambda = initial_step * w.mean() / gmax;
+    return -g;
   }
 
  private:
-  Eigen::VectorXd lbfgs_direction(const Eigen::VectorXd& w, const Eigen::VectorXd& g) {
-    Eigen::VectorXd d = -g;
-    if (w_prev.size()) {
-      const Eigen::VectorXd sk = w - w_prev, yk = g - g_prev;
-      if (sk.dot(yk) > kCurvaturePair * sk.norm() * yk.norm()) {
-        S.push_back(sk);
-        Y.push_back(yk);
-        if (static_cast<int>(S.size()) > memory_) S.pop_front(), Y.pop_front();
-      }
-    }
-    if (!S.empty()) {  // two-loop recursion
-      std::vector<double> alpha(S.size());
-      Eigen::VectorXd q = g;
-      for (int k = static_cast<int>(S.size()) - 1; k >= 0; --k) {
-        alpha[k] = S[k].dot(q) / Y[k].dot(S[k]);
-        q -= alpha[k] * Y[k];
-      }
-      q *= S.back().dot(Y.back()) / Y.back().squaredNorm();
-      for (size_t k = 0; k < S.size(); ++k) q += (alpha[k] - Y[k].dot(q) / Y[k].dot(S[k])) * S[k];
-      d = -q;
-    }
-    if (!(g.dot(d) < 0)) {  // not a descent direction: restart
-      d = -g;
-      S.clear();
-      Y.clear();
-    }
-    return d;
-  }
   bool lbfgs_;
-  int memory_;
-  std::deque<Eigen::VectorXd> S, Y;  // L-BFGS pairs
-  Eigen::VectorXd w_prev, g_prev;
+  detail::Lbfgs memory_;
 };
 
 // Backtracking line search (Armijo) from lambda along d; on success w_try is the accepted
@@ -398,6 +365,7 @@ void exact_finish(const TnaTopology& topo, const HeightField& target, const Best
 
 ThrustNetwork fit_thrust_network(const FormDiagram& form, const TnaTopology& topo, const HeightField& target,
                                  const BestFitOptions& o, const Progress& progress) {
+  if (o.method == BestFitOptions::Method::Equilibrium) return fit_equilibrium_network(form, topo, target, o, progress);
   ThrustNetwork net;
   FitState st;
   st.cur = form;

@@ -13,6 +13,25 @@
 namespace masonry::gen {
 
 struct BestFitOptions {
+  enum class Method {
+    Equilibrium,  // default: descent over networks in exact equilibrium (equilibrium_fit.h)
+    Reciprocal,   // the paper's §5.2: descent on w, reciprocity re-projected per step (Eq. 22)
+  };
+  Method method = Method::Equilibrium;
+  double plan_weight = 0.1;         // Equilibrium: α of the plan term α Σ |x_u - x0_u|^2
+  double initial_damping = 1e-3;    // Equilibrium: first Levenberg-Marquardt μ, relative to JᵀJ along ∇E
+  int cg_iterations = 40;           // Equilibrium: conjugate-gradient products per Gauss-Newton step
+  double cg_tolerance = 1e-4;       // Equilibrium: relative residual that ends them
+  double min_force_density_bound = 1e-10;  // Equilibrium: bounds of w, times the mean w of the scaled
+  double max_force_density_bound = 1e2;    //   start: w → 0 is a zero-force edge; the upper bound keeps
+                                           //   the thrust finite where H is flat (stairs, landings)
+  double stall_tolerance = 1e-6;    // Equilibrium: a pass ends when E improves by less than this,
+                                    //   relatively, for `patience` consecutive steps
+  int max_load_passes = 30;         // Equilibrium: descent passes with the loads refreshed between them
+  double load_pass_tolerance = 1e-12;  // Equilibrium: passes end when the loads change by less (relative)
+  double reach_tolerance_rel = 0.1; // Equilibrium: a best compression network whose heights miss H, or
+                                    //   whose plan moves, by more than this · plan diagonal is reported
+                                    //   as not_reachable_in_compression (with those figures)
   enum class Descent {
     Gradient,  // default, the paper's Eq. 20: w <- w - λ ∇f, λ by backtracking (grown 2x after success)
     Lbfgs,     // experimental: same gradient and line search along an L-BFGS direction; measured
@@ -47,6 +66,7 @@ struct BestFitOptions {
 struct FitTrace {
   std::vector<double> energy;       // f = ||z - H(V)||^2 after each step [m^2]
   std::vector<double> step;         // accepted λ
+  std::vector<int> pass;            // Equilibrium: load pass of each step (E is monotone within a pass)
 };
 
 /// Outcome of the best fit. Only Converged and IterationCap give a surface to build blocks on
@@ -82,7 +102,14 @@ struct ThrustNetwork {
   ReciprocalResult initial_reciprocal;  // §5.1 stage
   ReciprocalResult final_reciprocal;    // after the last step
   ExactReciprocity exact;
-  int load_iterations = 0;          // final self-consistent load loop
+  int load_iterations = 0;          // final self-consistent load loop (Equilibrium: load passes)
+  double load_mismatch = 0.0;       // max |p(S) - p| / max p of the final loads p against the loads
+                                    //   of the final surface S (Equilibrium; 0 when consistent)
+  double max_plan_move = 0.0;       // max |Γ - Γ_input| over the vertices [m]
+  double max_height_deviation = 0.0;  // max |z - H| over V_U [m]
+  double support_group_reaction = 0.0;  // max net horizontal reaction of a closed support group,
+                                        //   relative to the largest edge force (Equilibrium)
+  double gradient_norm = 0.0;       // max |∂E/∂θ| at the end (Equilibrium; stationarity evidence)
   FitTrace trace;
   double time_reciprocal_s = 0.0, time_best_fit_s = 0.0, time_finish_s = 0.0;
 };

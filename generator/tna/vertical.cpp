@@ -43,7 +43,7 @@ bool VerticalSolver::factorize(const Eigen::VectorXd& w) {
   return impl_->solver.factorize(L);
 }
 
-Eigen::VectorXd VerticalSolver::solve(const Eigen::VectorXd& p, const Eigen::VectorXd& z_fixed) const {
+Eigen::VectorXd VerticalSolver::solve(const Eigen::VectorXd& p, const Eigen::VectorXd& z_fixed, int refinements) const {
   const int nu = static_cast<int>(topo_.unsupported.size());
   Eigen::VectorXd z = z_fixed;
   Eigen::VectorXd rhs(nu);
@@ -54,7 +54,11 @@ Eigen::VectorXd VerticalSolver::solve(const Eigen::VectorXd& p, const Eigen::Vec
     if (a >= 0 && b < 0) rhs[a] += w_[e] * z_fixed[j];
     if (b >= 0 && a < 0) rhs[b] += w_[e] * z_fixed[i];
   }
-  const Eigen::VectorXd zu = solve_unknowns(rhs);
+  Eigen::VectorXd zu = solve_unknowns(rhs);
+  for (int k = 0; k < refinements && nu > 0; ++k) {
+    const Eigen::VectorXd res = rhs - impl_->L.selfadjointView<Eigen::Lower>() * zu;
+    zu += solve_unknowns(res);
+  }
   for (int u = 0; u < nu; ++u) z[topo_.unsupported[u]] = zu[u];
   return z;
 }

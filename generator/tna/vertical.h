@@ -23,7 +23,9 @@ class VerticalSolver {
   /// (w has non-positive entries on a needed edge).
   bool factorize(const Eigen::VectorXd& w);
   /// z (#V) with z_B = z_fixed_B and L_UU z_U = p_U - L_UB z_B. Requires factorize().
-  Eigen::VectorXd solve(const Eigen::VectorXd& p, const Eigen::VectorXd& z_fixed) const;
+  /// `refinements` steps of iterative refinement (residual in double, one more solve each)
+  /// bring the residual to round-off when w spans many orders of magnitude.
+  Eigen::VectorXd solve(const Eigen::VectorXd& p, const Eigen::VectorXd& z_fixed, int refinements = 0) const;
   /// x = L_UU^{-1} b for b of size |V_U| (adjoint solves of the gradient).
   Eigen::VectorXd solve_unknowns(const Eigen::VectorXd& b) const;
   int factorizations() const { return factorizations_; }
