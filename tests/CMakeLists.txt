@@ -50,3 +50,11 @@ masonry_set_warnings(verify_tests)
 gtest_discover_tests(verify_tests DISCOVERY_TIMEOUT 60)
 add_test(NAME gltf_validator.blocks_glb
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/web/check_blocks_glb.sh $<TARGET_FILE:masonry> ${PROJECT_SOURCE_DIR})
+
+# The generality suite (issue 19): scenes generated from a fixed seed by scenes/generality/generate.py,
+# a fast subset run through `masonry blocks` (benchmarks/generality/run.py; the whole suite is a
+# benchmark, see benchmarks/results/2core-x86_64/generality.md). Each must pass: self-supporting,
+# Err <= 1e-10, valid blocks; or not_reachable_in_compression where the scene is impossible.
+add_test(NAME generality_suite.subset
+         COMMAND bash -c "set -e; d=$(mktemp -d); trap 'rm -rf $d' EXIT; python3 ${PROJECT_SOURCE_DIR}/scenes/generality/generate.py --seed 19 --out $d/suite >/dev/null; python3 ${PROJECT_SOURCE_DIR}/benchmarks/generality/run.py --masonry $<TARGET_FILE:masonry> --suite $d/suite --out $d/run --require-pass --only a_freeform_crease_rect_hole,b_L_all_but_one_edge,c_disk_two_round_holes,d_barrel_4x5_open_ends,e_triangle_corner_points,x_cantilever_droop,x_inverted_bowl,rect_0p1m_paraboloid")
+set_tests_properties(generality_suite.subset PROPERTIES TIMEOUT 1200)

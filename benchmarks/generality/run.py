@@ -294,6 +294,7 @@ def main():
     ap.add_argument("--timeout", type=float, default=300.0, help="seconds per run (default 300)")
     ap.add_argument("--set", action="append", default=[], help="KEY=VALUE passed to masonry --set (repeatable)")
     ap.add_argument("--no-refit", action="store_true", help="do not re-run the fit after a failed blocks stage")
+    ap.add_argument("--require-pass", action="store_true", help="exit 1 unless every scene run passes (for ctest)")
     args = ap.parse_args()
     if not args.masonry:
         ap.error("--masonry (or $MASONRY) is required")
@@ -342,6 +343,8 @@ def main():
     os.remove(os.path.join(args.out, "results.partial.jsonl"))
     npass = write_table(results, os.path.join(args.out, "table.md"))
     print("%d/%d pass" % (npass, len(results)))
+    if args.require_pass and npass != len(results):
+        sys.exit(1)
 
 
 if __name__ == "__main__":

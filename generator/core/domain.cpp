@@ -23,7 +23,7 @@ bool segments_intersect(const Eigen::Vector2d& a, const Eigen::Vector2d& b, cons
                         const Eigen::Vector2d& d, double eps) {
   const int o1 = orient(a, b, c, eps), o2 = orient(a, b, d, eps);
   const int o3 = orient(c, d, a, eps), o4 = orient(c, d, b, eps);
-  if (o1 != o2 && o3 != o4 && o1 * o2 <= 0 && o3 * o4 <= 0) return true;
+  if (o1 * o2 < 0 && o3 * o4 < 0) return true;  // proper crossing; touching and collinear cases below
   return (o1 == 0 && on_segment(a, b, c)) || (o2 == 0 && on_segment(a, b, d)) ||
          (o3 == 0 && on_segment(c, d, a)) || (o4 == 0 && on_segment(c, d, b));
 }

@@ -27,7 +27,9 @@ struct BestFitOptions {
                                            //   the thrust finite where H is flat (stairs, landings)
   double stall_tolerance = 1e-6;    // Equilibrium: a pass ends when E improves by less than this,
                                     //   relatively, for `patience` consecutive steps
-  int max_load_passes = 30;         // Equilibrium: descent passes with the loads refreshed between them
+  int max_load_passes = 100;        // Equilibrium: descent passes with the loads refreshed between them
+  int pass_iterations = 25;         // Equilibrium: steps of each pass after the first (which runs to its
+                                    //   stop rule); the passes alternate with the load and closure updates
   double load_pass_tolerance = 1e-12;  // Equilibrium: passes end when the loads change by less (relative)
   double reach_tolerance_rel = 0.1; // Equilibrium: a best compression network whose heights miss H, or
                                     //   whose plan moves, by more than this · plan diagonal is reported
@@ -42,7 +44,7 @@ struct BestFitOptions {
   ReciprocalOptions reciprocal;     // §5.1 settings (also the final re-projection)
   LoadModel loads = LoadModel::Surface;
   double rho_N_per_m2 = 2000.0 * 9.81 * 0.05;  // density · g · thickness
-  int max_iterations = 500;         // gradient steps (cap, reported)
+  int max_iterations = 3000;        // descent steps (cap, reported; Equilibrium: Levenberg-Marquardt steps)
   double relative_tolerance = 1e-9; // stop when f improves by less than this, relatively,
   int patience = 5;                 //   for this many consecutive steps,
   double rms_height_tolerance_rel = 1e-5;  // or when RMS |z - H| over V_U is below this · plan diagonal

@@ -21,8 +21,12 @@ constexpr double kMaxLogStep = 2.0;           // a step changes no force density
 constexpr double kZeroForce = 1e-9;           // w <= this · max w counts as a zero-force edge
 constexpr double kTinyLog = 1e-12;            // θ this close to a bound is at the bound
 constexpr double kMinAreaRatio = 0.02;        // hard floor: faces keep this share of their reference area
+constexpr double kMinEdgeRatio = 0.02;        // hard floor: unsupported edges keep this share of their length
+constexpr double kEdgeRatio = 0.25;           // soft barrier: below this share of its length an edge term enters E
 constexpr double kFaceRatio = 0.5;            // soft barrier: below this share a face term enters E
 constexpr double kFacePenalty = 10.0;         // its weight β
+constexpr double kClosurePenalty = 1e3;       // γ of the closed-support-group closure (augmented Lagrangian)
+constexpr double kClosureTolerance = 1e-9;    // passes go on while a group's net reaction exceeds this × max force
 constexpr int kRefinements = 1;               // iterative refinement of every equilibrium solve
 constexpr int kConsistencyIterations = 100;   // cap of the final load/scale fixed point
 
@@ -34,6 +38,7 @@ double plan_diagonal(const Eigen::MatrixX2d& V) {
 // The network of force densities w: plan Γ(w), heights z(w), target heights s = H(Γ(w)),
 // and E with its height part.
 struct Network {
+  Eigen::VectorXd w;  // force densities of the network
   Eigen::MatrixX2d X;
   Eigen::VectorXd z, s;
   double f = INFINITY;   // E
@@ -54,14 +59,47 @@ class Problem {
     for (int v = 0; v < topo.num_vertices; ++v)
       if (form.supported[v]) z_fixed_[v] = form.support_z[v];
     h_ = kFiniteDifference * std::max(plan_diagonal(X0_), kTiny);
+    std::vector<int> group_of(topo.num_vertices, -1);
+    for (size_t g = 0; g < topo.closed_support_groups.size(); ++g)
+      for (int v : topo.closed_support_groups[g]) group_of[v] = int(g);
+    for (size_t e = 0; e < topo.edges.size(); ++e) {
+      const auto [i, j] = topo.edges[e];
+      if (group_of[i] >= 0 && group_of[i] != group_of[j]) rim_.push_back({int(e), group_of[i], i, j});
+      if (group_of[j] >= 0 && group_of[j] != group_of[i]) rim_.push_back({int(e), group_of[j], j, i});
+    }
+    lambda_ = Eigen::MatrixX2d::Zero(Eigen::Index(topo.closed_support_groups.size()), 2);
   }
   const Eigen::VectorXd& z_fixed() const { return z_fixed_; }
+
+  // Closed support groups (TnaTopology::closed_support_groups) take no net horizontal reaction
+  // in the paper's model (Γ* closes around them). Enforced by an augmented Lagrangian: the
+  // residual carries √γ (c_g + λ_g/γ) with c_g = R_g / w_ref (R_g the net force of the edges
+  // leaving group g, w_ref the mean start force density, so c_g is a length), and λ_g += γ c_g
+  // between passes (update_multipliers).
+  Eigen::MatrixX2d group_closure(const Eigen::VectorXd& w, const Eigen::MatrixX2d& X) const {
+    Eigen::MatrixX2d c = Eigen::MatrixX2d::Zero(lambda_.rows(), 2);
+    for (const Rim& r : rim_) c.row(r.group) += w[r.edge] * (X.row(r.out) - X.row(r.in)) / w_ref_;
+    return c;
+  }
+  // Multiplier step; returns max |R_g| relative to the largest edge force (before the step).
+  double update_multipliers(const Eigen::VectorXd& w, const Eigen::MatrixX2d& X) {
+    if (lambda_.rows() == 0) return 0.0;
+    const Eigen::MatrixX2d c = group_closure(w, X);
+    lambda_ += kClosurePenalty * c;
+    double fmax = kTiny;
+    for (size_t e = 0; e < topo_.edges.size(); ++e)
+      fmax = std::max(fmax, w[Eigen::Index(e)] * (X.row(topo_.edges[e][1]) - X.row(topo_.edges[e][0])).norm());
+    return c.rowwise().norm().maxCoeff() * w_ref_ / fmax;
+  }
+  void set_reference_force_density(double w_ref) { w_ref_ = w_ref; }
+  int closure_rows() const { return int(2 * lambda_.rows()); }
   const Eigen::MatrixX2d& input_form() const { return X0_; }
   VerticalSolver& solver() { return solver_; }
 
   // Factorizes L_UU(w) and solves Γ(w), z(w); false when not SPD, non-finite or folded.
   bool evaluate(const Eigen::VectorXd& w, const Eigen::VectorXd& p, Network& n) {
     if (!w.allFinite() || !factorize(w)) return false;
+    n.w = w;
     n.X.resize(X0_.rows(), 2);
     // Γ(w) = Γ0 + D with L_UU D_U = −(L Γ0)_U, D_B = 0: solving for the correction from the
     // edge differences of Γ0 keeps an input already in equilibrium exactly where it is.
@@ -85,6 +123,8 @@ class Problem {
     }
     n.f = n.fh + alpha_ * fp;
     for (size_t f = 0; f < form_.faces.size(); ++f) n.f += std::pow(face_residual(n.X, f), 2);
+    for (size_t e = 0; e < topo_.edges.size(); ++e) n.f += std::pow(edge_residual(n.X, e), 2);
+    if (lambda_.rows()) n.f += closure_residual(w, n.X).squaredNorm();
     return std::isfinite(n.f);
   }
 
@@ -113,8 +153,11 @@ class Problem {
   Eigen::VectorXd residual(const Network& n) const {
     const int nu = static_cast<int>(topo_.unsupported.size());
     const double sa = std::sqrt(alpha_);
-    Eigen::VectorXd r(3 * nu + Eigen::Index(form_.faces.size()));
+    const Eigen::Index nf = Eigen::Index(form_.faces.size()), ne = Eigen::Index(topo_.edges.size());
+    Eigen::VectorXd r(3 * nu + nf + ne + closure_rows());
     for (size_t f = 0; f < form_.faces.size(); ++f) r[3 * nu + Eigen::Index(f)] = face_residual(n.X, f);
+    for (Eigen::Index e = 0; e < ne; ++e) r[3 * nu + nf + e] = edge_residual(n.X, size_t(e));
+    if (closure_rows()) r.tail(closure_rows()) = closure_residual(n.w, n.X);
     for (int u = 0; u < nu; ++u) {
       const int v = topo_.unsupported[u];
       r[u] = n.z[v] - n.s[v];
@@ -140,7 +183,17 @@ class Problem {
     }
     const Eigen::VectorXd dx = solver_.solve_unknowns(bx), dy = solver_.solve_unknowns(by), dz = solver_.solve_unknowns(bz);
     const double sa = std::sqrt(alpha_);
-    Eigen::VectorXd jv(3 * nu + Eigen::Index(form_.faces.size()));
+    const Eigen::Index nf = Eigen::Index(form_.faces.size()), ne = Eigen::Index(topo_.edges.size());
+    Eigen::VectorXd jv(3 * nu + nf + ne + closure_rows());
+    auto dX = [&](int vtx) {
+      const int a = topo_.unknown_of_vertex[vtx];
+      return a >= 0 ? Eigen::RowVector2d(dx[a], dy[a]) : Eigen::RowVector2d(0, 0);
+    };
+    for (Eigen::Index e = 0; e < ne; ++e) {
+      const auto [i, j] = topo_.edges[size_t(e)];
+      const double c = edge_slope(n.X, size_t(e));
+      jv[3 * nu + nf + e] = c != 0.0 ? c * edge_direction(n.X, size_t(e)).dot(dX(j) - dX(i)) : 0.0;
+    }
     jv.head(nu) = dz - hx.cwiseProduct(dx) - hy.cwiseProduct(dy);
     jv.segment(nu, nu) = sa * dx;
     jv.segment(2 * nu, nu) = sa * dy;
@@ -153,6 +206,15 @@ class Problem {
           if (a >= 0) d += ax * dx[a] + ay * dy[a];
         });
       jv[3 * nu + Eigen::Index(f)] = c * d;
+    }
+    if (closure_rows()) {  // dR_g = Σ dw_e (x_out − x_in) + w_e dx_out
+      Eigen::MatrixX2d dc = Eigen::MatrixX2d::Zero(lambda_.rows(), 2);
+      for (const Rim& r : rim_) {
+        dc.row(r.group) += w[r.edge] * v[r.edge] * (n.X.row(r.out) - n.X.row(r.in));
+        const int a = topo_.unknown_of_vertex[r.out];
+        if (a >= 0) dc.row(r.group) += w[r.edge] * Eigen::RowVector2d(dx[a], dy[a]);
+      }
+      jv.tail(closure_rows()) = std::sqrt(kClosurePenalty) / w_ref_ * flatten(dc);
     }
     return jv;
   }
@@ -174,15 +236,36 @@ class Problem {
           if (a >= 0) gx[a] += c * ax, gy[a] += c * ay;
         });
     }
+    const Eigen::Index nf = Eigen::Index(form_.faces.size());
+    for (size_t e = 0; e < topo_.edges.size(); ++e) {
+      const double c = edge_slope(n.X, e) * u[3 * nu + nf + Eigen::Index(e)];
+      if (c == 0.0) continue;
+      const auto [i, j] = topo_.edges[e];
+      const Eigen::RowVector2d d = c * edge_direction(n.X, e);
+      const int a = topo_.unknown_of_vertex[i], b = topo_.unknown_of_vertex[j];
+      if (a >= 0) gx[a] -= d.x(), gy[a] -= d.y();
+      if (b >= 0) gx[b] += d.x(), gy[b] += d.y();
+    }
+    Eigen::VectorXd direct = Eigen::VectorXd::Zero(w.size());  // ∂/∂θ at fixed positions
+    if (closure_rows()) {
+      const double k = std::sqrt(kClosurePenalty) / w_ref_;
+      const Eigen::VectorXd ug = u.tail(closure_rows());
+      for (const Rim& r : rim_) {
+        const Eigen::RowVector2d ur(ug[2 * r.group], ug[2 * r.group + 1]);
+        direct[r.edge] += k * w[r.edge] * ur.dot(n.X.row(r.out) - n.X.row(r.in));
+        const int a = topo_.unknown_of_vertex[r.out];
+        if (a >= 0) gx[a] += k * w[r.edge] * ur.x(), gy[a] += k * w[r.edge] * ur.y();
+      }
+    }
     const Eigen::VectorXd lx = solver_.solve_unknowns(gx), ly = solver_.solve_unknowns(gy), lz = solver_.solve_unknowns(uz);
     auto at = [&](const Eigen::VectorXd& l, int vtx) {
       const int a = topo_.unknown_of_vertex[vtx];
       return a >= 0 ? l[a] : 0.0;
     };
-    Eigen::VectorXd g(w.size());
+    Eigen::VectorXd g = direct;
     for (size_t e = 0; e < topo_.edges.size(); ++e) {
       const auto [i, j] = topo_.edges[e];
-      g[Eigen::Index(e)] = -w[Eigen::Index(e)] * ((at(lx, i) - at(lx, j)) * (n.X(i, 0) - n.X(j, 0)) +
+      g[Eigen::Index(e)] += -w[Eigen::Index(e)] * ((at(lx, i) - at(lx, j)) * (n.X(i, 0) - n.X(j, 0)) +
                                                   (at(ly, i) - at(ly, j)) * (n.X(i, 1) - n.X(j, 1)) +
                                                   (at(lz, i) - at(lz, j)) * (n.z[i] - n.z[j]));
     }
@@ -208,7 +291,25 @@ class Problem {
   // (below kMinAreaRatio of its area in the input Γ and at the start, see set_area_floor).
   bool folded(const Eigen::MatrixX2d& X) const {
     for (size_t f = 0; f < form_.faces.size(); ++f)
-      if (!(face_area(X, f) > floor_[f])) return true;
+      if (!(face_area(X, f) > floor_[f]) || self_intersecting(X, form_.faces[f])) return true;
+    for (size_t e = 0; e < topo_.edges.size(); ++e)
+      if (!((X.row(topo_.edges[e][1]) - X.row(topo_.edges[e][0])).squaredNorm() > edge_floor2_[e])) return true;
+    return false;
+  }
+  // Two non-adjacent edges of the face cross (a "bow tie" keeps a positive signed area).
+  static bool self_intersecting(const Eigen::MatrixX2d& X, const std::vector<int>& face) {
+    const size_t m = face.size();
+    if (m < 4) return false;
+    auto orient = [&](int a, int b, int c) {
+      const double d = (X(b, 0) - X(a, 0)) * (X(c, 1) - X(a, 1)) - (X(b, 1) - X(a, 1)) * (X(c, 0) - X(a, 0));
+      return (d > 0) - (d < 0);
+    };
+    for (size_t i = 0; i < m; ++i)
+      for (size_t j = i + 2; j < m; ++j) {
+        if (i == 0 && j == m - 1) continue;  // adjacent through the closing edge
+        const int a = face[i], b = face[(i + 1) % m], c = face[j], d = face[(j + 1) % m];
+        if (orient(a, b, c) * orient(a, b, d) < 0 && orient(c, d, a) * orient(c, d, b) < 0) return true;
+      }
     return false;
   }
   double face_area(const Eigen::MatrixX2d& X, size_t f) const {
@@ -235,6 +336,25 @@ class Problem {
     if (!(a0 > 0)) return 0.0;
     return face_area(X, f) / a0 < kFaceRatio ? -std::sqrt(kFacePenalty / a0) : 0.0;
   }
+  // Edge term: r_e = √β l0 (τ_e − l/l0) while the edge is below τ_e of its reference length l0
+  // (β = kFacePenalty, τ_e = kEdgeRatio), 0 above; ∂r_e/∂l; the unit vector of the edge.
+  double edge_residual(const Eigen::MatrixX2d& X, size_t e) const {
+    const double l0 = ref_length_[e];
+    if (!(l0 > 0)) return 0.0;
+    const double t = edge_length(X, e) / l0;
+    return t < kEdgeRatio ? std::sqrt(kFacePenalty) * l0 * (kEdgeRatio - t) : 0.0;
+  }
+  double edge_slope(const Eigen::MatrixX2d& X, size_t e) const {
+    const double l0 = ref_length_[e];
+    return l0 > 0 && edge_length(X, e) / l0 < kEdgeRatio ? -std::sqrt(kFacePenalty) : 0.0;
+  }
+  double edge_length(const Eigen::MatrixX2d& X, size_t e) const {
+    return (X.row(topo_.edges[e][1]) - X.row(topo_.edges[e][0])).norm();
+  }
+  Eigen::RowVector2d edge_direction(const Eigen::MatrixX2d& X, size_t e) const {
+    const Eigen::RowVector2d d = X.row(topo_.edges[e][1]) - X.row(topo_.edges[e][0]);
+    return d / std::max(d.norm(), kTiny);
+  }
   // Calls fn(vertex, ∂a/∂x, ∂a/∂y) for each corner of face f.
   template <class Fn>
   void for_face_gradient(const Eigen::MatrixX2d& X, size_t f, const Fn& fn) const {
@@ -254,9 +374,31 @@ class Problem {
       ref_area_[f] = scale * std::max(kTiny, std::min(face_area(X0_, f), face_area(X_start, f)));
       floor_[f] = kMinAreaRatio * ref_area_[f];
     }
+    edge_floor2_.assign(topo_.edges.size(), 0.0);  // edges keep kMinEdgeRatio of their length
+    for (size_t e = 0; e < topo_.edges.size(); ++e) {
+      const auto [i, j] = topo_.edges[e];
+      const double l2 = std::min((X0_.row(j) - X0_.row(i)).squaredNorm(), (X_start.row(j) - X_start.row(i)).squaredNorm());
+      edge_floor2_[e] = kMinEdgeRatio * kMinEdgeRatio * l2;
+      ref_length_[e] = scale * std::sqrt(std::max(l2, 0.0));
+    }
   }
 
  private:
+  struct Rim {
+    int edge, group, in, out;  // an edge leaving closed support group `group` from `in` to `out`
+  };
+  Eigen::VectorXd closure_residual(const Eigen::VectorXd& w, const Eigen::MatrixX2d& X) const {
+    return std::sqrt(kClosurePenalty) * flatten(group_closure(w, X) + lambda_ / kClosurePenalty);
+  }
+  static Eigen::VectorXd flatten(const Eigen::MatrixX2d& m) {
+    Eigen::VectorXd v(2 * m.rows());
+    for (Eigen::Index k = 0; k < m.rows(); ++k) v[2 * k] = m(k, 0), v[2 * k + 1] = m(k, 1);
+    return v;
+  }
+  std::vector<Rim> rim_;
+  Eigen::MatrixX2d lambda_;
+  double w_ref_ = 1.0;
+
   const FormDiagram& form_;
   const TnaTopology& topo_;
   const HeightField& target_;
@@ -268,6 +410,8 @@ class Problem {
   Eigen::VectorXd w_;
   bool factored_ = false;
   std::vector<double> floor_ = std::vector<double>(form_.faces.size(), 0.0);
+  std::vector<double> edge_floor2_ = std::vector<double>(topo_.edges.size(), 0.0);
+  std::vector<double> ref_length_ = std::vector<double>(topo_.edges.size(), 0.0);  // 0: no edge term
   std::vector<double> ref_area_ = std::vector<double>(form_.faces.size(), 0.0);  // 0: no face term (before set_area_floor)
 };
 
@@ -330,6 +474,7 @@ bool start(Problem& pb, const FormDiagram& form, const TnaTopology& topo, const 
   // still looks for another shape (at the unscaled w), the outcome is judged at the end.
   if (sc.reachable) st.theta.array() -= std::log(sc.r);
   const double wbar = st.theta.array().exp().mean();
+  pb.set_reference_force_density(wbar);
   st.lo = std::log(o.min_force_density_bound * wbar);
   st.hi = std::log(o.max_force_density_bound * wbar);
   st.theta = st.theta.cwiseMax(st.lo).cwiseMin(st.hi);
@@ -369,7 +514,8 @@ std::string descend_pass(Problem& pb, const TnaTopology& topo, const BestFitOpti
   const double zero_f = std::pow(kZeroResidual * diag, 2) * double(nu);
   int stalled = 0;
   double mu = -1.0, grow = 2.0;
-  while (st.iterations < o.max_iterations) {
+  const int pass_end = pass == 0 ? o.max_iterations : std::min(o.max_iterations, st.iterations + o.pass_iterations);
+  while (st.iterations < pass_end) {
     if (st.n.f <= zero_f) return "zero_residual";
     const Eigen::VectorXd w = st.theta.array().exp().matrix();
     Eigen::VectorXd hx, hy;
@@ -425,7 +571,7 @@ std::string descend_pass(Problem& pb, const TnaTopology& topo, const BestFitOpti
     stalled = improvement < o.stall_tolerance ? stalled + 1 : 0;
     if (stalled >= o.patience) return "relative_improvement";
   }
-  return "iteration_cap";
+  return st.iterations >= o.max_iterations ? "iteration_cap" : "pass_cap";
 }
 
 // Max net horizontal reaction of a closed support group relative to the largest edge force.
@@ -529,8 +675,10 @@ void finish(Problem& pb, const FormDiagram& form, const TnaTopology& topo, const
     net.self_supporting = false;
     return;
   }
-  if (!(net.max_height_deviation <= o.reach_tolerance_rel * diag && net.max_plan_move <= o.reach_tolerance_rel * diag))
-    net.status = FitStatus::NotReachableInCompression;
+  // A descent that ended at a stationary point (not at the cap) this far from H: the nearest
+  // compression network found is not near the target (the figures are in the report).
+  const bool far = !(net.max_height_deviation <= o.reach_tolerance_rel * diag && net.max_plan_move <= o.reach_tolerance_rel * diag);
+  if (far && net.status == FitStatus::Converged) net.status = FitStatus::NotReachableInCompression;
   (void)form;
 }
 
@@ -575,7 +723,10 @@ ThrustNetwork fit_equilibrium_network(const FormDiagram& form, const TnaTopology
     const Eigen::VectorXd p_new = loads_of(form, st.n.X, st.n.z, o);
     net.load_mismatch = (p_new - st.p).cwiseAbs().maxCoeff() / std::max(st.p.cwiseAbs().maxCoeff(), kTiny);
     net.load_iterations = pass + 1;
-    if (net.load_mismatch <= o.load_pass_tolerance || st.iterations >= o.max_iterations) break;
+    net.support_group_reaction = pb.update_multipliers(st.n.w, st.n.X);
+    if ((net.load_mismatch <= o.load_pass_tolerance && net.support_group_reaction <= kClosureTolerance) ||
+        st.iterations >= o.max_iterations)
+      break;
     Network refreshed;
     if (!pb.evaluate(st.theta.array().exp().matrix(), p_new, refreshed)) break;
     st.p = p_new;

@@ -46,7 +46,13 @@ Eigen::MatrixX3i triangulate_faces(const FormDiagram& form, const Eigen::MatrixX
         const int a = poly[(i + k - 1) % k], b = poly[i], c = poly[(i + 1) % k];
         const double area2 = cross(a, b, c);
         const double l2 = (V.row(b) - V.row(a)).squaredNorm() + (V.row(c) - V.row(b)).squaredNorm() + (V.row(a) - V.row(c)).squaredNorm();
-        const double q = l2 > 0 ? area2 / l2 : 0.0;
+        double q = l2 > 0 ? area2 / l2 : 0.0;
+        if (k == 4) {  // the last cut: the triangle left over must not be a sliver either (a
+                       // straight corner, e.g. a valence-2 vertex in equilibrium, as its tip)
+          const int d = poly[(i + 2) % k];
+          const double l2r = (V.row(c) - V.row(d)).squaredNorm() + (V.row(d) - V.row(a)).squaredNorm() + (V.row(a) - V.row(c)).squaredNorm();
+          q = std::min(q, l2r > 0 ? cross(c, d, a) / l2r : 0.0);
+        }
         if (!(q > 1e-9) || q <= best_q) continue;
         bool empty = true;
         for (int p : poly) {
