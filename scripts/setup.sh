@@ -8,6 +8,7 @@ packages=(
   nlohmann-json3-dev libcli11-dev libtinygltf-dev libstb-dev libminizip-dev
   libbullet-dev libbullet-extras-dev coinor-libclp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  python3  # scenes/generality/generate.py and benchmarks/generality/run.py (generality_suite.subset test)
 )
 command -v node > /dev/null 2>&1 || packages+=(nodejs npm)  # glTF validator tests
 missing=()

@@ -28,8 +28,8 @@ struct BestFitOptions {
   double stall_tolerance = 1e-6;    // Equilibrium: a pass ends when E improves by less than this,
                                     //   relatively, for `patience` consecutive steps
   int max_load_passes = 100;        // Equilibrium: descent passes with the loads refreshed between them
-  int pass_iterations = 25;         // Equilibrium: steps of each pass after the first (which runs to its
-                                    //   stop rule); the passes alternate with the load and closure updates
+  int pass_iterations = 10;         // Equilibrium: steps of each pass after the first (which may take a third
+                                    //   of max_iterations); passes alternate with the load and closure updates
   double load_pass_tolerance = 1e-12;  // Equilibrium: passes end when the loads change by less (relative)
   double reach_tolerance_rel = 0.1; // Equilibrium: a best compression network whose heights miss H, or
                                     //   whose plan moves, by more than this · plan diagonal is reported

@@ -514,7 +514,7 @@ std::string descend_pass(Problem& pb, const TnaTopology& topo, const BestFitOpti
   const double zero_f = std::pow(kZeroResidual * diag, 2) * double(nu);
   int stalled = 0;
   double mu = -1.0, grow = 2.0;
-  const int pass_end = pass == 0 ? o.max_iterations : std::min(o.max_iterations, st.iterations + o.pass_iterations);
+  const int pass_end = std::min(o.max_iterations, st.iterations + (pass == 0 ? o.max_iterations / 3 : o.pass_iterations));
   while (st.iterations < pass_end) {
     if (st.n.f <= zero_f) return "zero_residual";
     const Eigen::VectorXd w = st.theta.array().exp().matrix();

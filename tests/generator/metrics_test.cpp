@@ -8,7 +8,10 @@
 #include <cmath>
 #include <limits>
 
+#include "generator/core/domain.h"
+#include "generator/core/errors.h"
 #include "generator/core/height_field.h"
+#include "generator/io/targets.h"
 #include "generator/tna/form_diagram.h"
 #include "generator/tna/metrics.h"
 
@@ -282,3 +285,46 @@ TEST(Metrics, HausdorffOfADivergedFitIsInfiniteAndOfNothingZero) {
   EXPECT_TRUE(std::isinf(hausdorff_to_target(P.form.vertices, z, P.T, H).distance));
   EXPECT_EQ(hausdorff_to_target(P.form.vertices, P.lift(H, 1.0), Eigen::MatrixX3i(0, 3), H).distance, 0.0);
 }
+
+namespace masonry::gen {
+namespace {
+
+// Issue 19 regressions of the generality suite (scenes/generality):
+// heptagon_obj_domain_from_mesh — a mesh boundary with collinear points (a point on the line of
+// a non-adjacent edge but outside it) is a simple polygon, not a self-intersection;
+TEST(Generality, CollinearPointsOutsideAnEdgeAreNoCrossing) {
+  Domain d;
+  // an L-like outline: (3, 0) lies on the line y = 0 of the edge (0,0)-(1,0) but outside it
+  d.outer = {{0, 0}, {1, 0}, {1, 1}, {2, 1}, {2, -1}, {3, -1}, {3, 0}, {3, 2}, {0, 2}};
+  EXPECT_NO_THROW(validate_and_normalise(d, "collinear"));
+  // the generated mesh of the suite scene: its xy boundary has runs of collinear points
+  const LoadedMesh m = load_mesh(std::string(MASONRY_TEST_DATA_DIR) + "/generality/heptagon_mesh_boundary.obj", "heptagon");
+  Domain h = mesh_xy_domain(m.V, m.F);
+  EXPECT_NO_THROW(validate_and_normalise(h, "heptagon mesh boundary"));
+  Domain bad;
+  bad.outer = {{0, 0}, {2, 0}, {0, 1}, {2, 1}};  // a bow tie still is one
+  EXPECT_THROW(validate_and_normalise(bad, "bow tie"), masonry::InvalidInput);
+}
+
+// quad_wall_and_two_piers / cloister_vault — a face whose corner is straight (a valence-2 vertex
+// in horizontal equilibrium lies on the line of its neighbours) must not leave a zero-area
+// triangle as the last cut of the ear clipping: the thrust surface stays a height field.
+TEST(Generality, StraightCornerLeavesNoSliverTriangle) {
+  FormDiagram f;
+  // quad with a (just reflex) straight corner at vertex 1: the best-shaped ear is (2, 3, 0),
+  // which would leave (0, 1, 2) of area 1e-12 as the last triangle
+  f.vertices.resize(4, 2);
+  f.vertices << 0, 0, 1, -1e-12, 2, 0, 1, 1.7;
+  f.faces = {{0, 1, 2, 3}};
+  f.face_loaded = {1};
+  const Eigen::MatrixX3i T = triangulate_faces(f, f.vertices);
+  ASSERT_EQ(T.rows(), 2);
+  for (int t = 0; t < T.rows(); ++t) {
+    const Eigen::Vector2d a = f.vertices.row(T(t, 0)), b = f.vertices.row(T(t, 1)), c = f.vertices.row(T(t, 2));
+    const double area2 = (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
+    EXPECT_GT(area2, 1e-6) << "triangle " << t;
+  }
+}
+
+}  // namespace
+}  // namespace masonry::gen
