@@ -1,5 +1,6 @@
 #include "generator/form/form_generate.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -10,6 +11,85 @@ namespace {
 
 double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+constexpr size_t kSnapCandidates = 8;  // vertices tried per support probe
+
+// Closest point of a polyline to p.
+Eigen::Vector2d closest_on_polyline(const std::vector<Eigen::Vector2d>& line, const Eigen::Vector2d& p) {
+  Eigen::Vector2d best = line.front();
+  double bd = INFINITY;
+  for (size_t i = 0; i + 1 < line.size(); ++i) {
+    const Eigen::Vector2d a = line[i], d = line[i + 1] - a;
+    const double t = d.squaredNorm() > 0 ? std::clamp((p - a).dot(d) / d.squaredNorm(), 0.0, 1.0) : 0.0;
+    const Eigen::Vector2d q = a + t * d;
+    if ((q - p).norm() < bd) bd = (q - p).norm(), best = q;
+  }
+  return best;
+}
+
+// A support polyline or point that the remesh left without a vertex (a short interior wall, a
+// point support between vertices) keeps one: the vertices nearest to its ends and middle (to
+// the point) move onto it, each when within `max_move` and when no face around it flips or
+// loses more than 90 % of its area. Returns the number of vertices moved.
+int snap_lost_supports(FormDiagram& f, const std::vector<SupportSpec>& supports, double tol, double max_move) {
+  std::vector<std::vector<int>> faces_of(size_t(f.vertices.rows()));
+  for (size_t k = 0; k < f.faces.size(); ++k)
+    for (int v : f.faces[k]) faces_of[size_t(v)].push_back(int(k));
+  auto area = [&](int k) {
+    double a = 0;
+    const auto& face = f.faces[size_t(k)];
+    for (size_t i = 0; i < face.size(); ++i) {
+      const auto p = f.vertices.row(face[i]), q = f.vertices.row(face[(i + 1) % face.size()]);
+      a += p.x() * q.y() - q.x() * p.y();
+    }
+    return 0.5 * a;
+  };
+  int moved = 0;
+  for (const auto& s : supports) {
+    if (s.kind != SupportSpec::Kind::Polyline && s.kind != SupportSpec::Kind::Point) continue;
+    auto dist = [&](const Eigen::Vector2d& p) {
+      return s.kind == SupportSpec::Kind::Point ? (p - s.points[0]).norm() : polyline_distance(s.points, p);
+    };
+    bool caught = false;
+    for (Eigen::Index v = 0; v < f.vertices.rows() && !caught; ++v) caught = dist(f.vertices.row(v).transpose()) <= tol;
+    if (caught) continue;
+    std::vector<Eigen::Vector2d> probes = {s.points.front()};
+    if (s.kind == SupportSpec::Kind::Polyline) probes.push_back(s.points.back()), probes.push_back(s.points[s.points.size() / 2]);
+    bool kept = false;
+    for (const auto& probe : probes) {
+      // candidates: the vertices nearest to the probe, nearest first; the first that can move
+      // onto the support without spoiling a face is moved
+      std::vector<std::pair<double, Eigen::Index>> near;
+      for (Eigen::Index v = 0; v < f.vertices.rows(); ++v) {
+        const double d = (f.vertices.row(v).transpose() - probe).norm();
+        if (d <= max_move + (s.points.front() - s.points.back()).norm()) near.emplace_back(d, v);
+      }
+      std::sort(near.begin(), near.end());
+      for (size_t c = 0; c < near.size() && c < kSnapCandidates; ++c) {
+        const Eigen::Index v = near[c].second;
+        const Eigen::Vector2d old = f.vertices.row(v);
+        if (dist(old) <= tol) break;  // already on the support (moved by an earlier probe)
+        const Eigen::Vector2d target = s.kind == SupportSpec::Kind::Point ? s.points[0] : closest_on_polyline(s.points, old);
+        if ((target - old).norm() > max_move) continue;
+        std::vector<double> before;
+        for (int k : faces_of[size_t(v)]) before.push_back(area(k));
+        f.vertices.row(v) = target;
+        bool ok = true;
+        for (size_t i = 0; i < before.size() && ok; ++i) {
+          const double a = area(faces_of[size_t(v)][i]);
+          ok = a * before[i] > 0 && std::abs(a) > 0.1 * std::abs(before[i]);
+        }
+        if (ok) {
+          ++moved, kept = true;
+          break;
+        }
+        f.vertices.row(v) = old;
+      }
+      if (kept && s.kind == SupportSpec::Kind::Point) break;
+    }
+  }
+  return moved;
 }
 
 }  // namespace
@@ -68,10 +148,11 @@ GeneratedForm generate_form_diagram(const Domain& domain, const HeightField& tar
     const size_t n = size_t(g.mesh.V.rows());
     tri.supported.assign(n, 0);
     tri.pinned.assign(n, 0);
+    if (snap_lost_supports(tri, supports, 1e-7 * diag, 0.75 * spacing) > 0) g.mesh.V = tri.vertices;
     try {
       apply_supports(tri, supports, 1e-7 * diag);
     } catch (const InvalidInput& e) {
-      throw InvalidInput(where + ": " + e.what());
+      throw InvalidInput(where + ": domain mesh: " + e.what());
     }
     g.mesh_supported = tri.supported;
   }
@@ -115,6 +196,8 @@ GeneratedForm generate_form_diagram(const Domain& domain, const HeightField& tar
   ro.target_vertices = N;
   g.remesh = remesh_field_aligned(g.mesh, g.field, domain, curves, ro, where);
   g.form = g.remesh.form;
+  if (const int moved = snap_lost_supports(g.form, supports, 1e-7 * diag, 1.25 * spacing))
+    g.warnings.push_back(std::to_string(moved) + " form-diagram vertices moved onto supports the remesh had left without a vertex");
   try {
     apply_supports(g.form, supports, 1e-7 * diag);
   } catch (const InvalidInput& e) {

@@ -439,8 +439,8 @@ struct State {
 // for a convex fixed boundary); then the optimal scale (Eq. 15) on the loads of H over Γ(w).
 // False (net filled, NotReachableInCompression, stop rule plan_collapses) when every w tried
 // folds Γ (for supports on one line every w > 0 collapses Γ onto it).
-bool start(Problem& pb, const FormDiagram& form, const TnaTopology& topo, const BestFitOptions& o, ThrustNetwork& net,
-           State& st) {
+bool start(Problem& pb, const FormDiagram& form, const TnaTopology& topo, const HeightField& target, const BestFitOptions& o,
+           ThrustNetwork& net, State& st) {
   Eigen::VectorXd w0 = net.initial_reciprocal.w;
   const double mean = w0.size() ? w0.cwiseAbs().mean() : 0.0;
   if (!(w0.allFinite() && mean > 0)) w0 = Eigen::VectorXd::Ones(Eigen::Index(topo.edges.size()));
@@ -458,10 +458,11 @@ bool start(Problem& pb, const FormDiagram& form, const TnaTopology& topo, const 
     net.stop_rule = "plan_collapses";
     const Eigen::VectorXd w = st.theta.array().exp().matrix();
     net.w = w;
-    net.form = form.vertices;
-    net.z = pb.z_fixed();
-    net.loads = Eigen::VectorXd::Zero(topo.num_vertices);
-    net.dual = Eigen::MatrixX2d::Zero(topo.num_dual_vertices, 2);
+    net.form = form.vertices;  // the input Γ with the last w tried: heights in vertical equilibrium,
+    net.loads = loads_of(form, form.vertices, target.heights(form.vertices), o);  // Err shows the
+    pb.solver().factorize(w);                                                   // horizontal misfit
+    net.z = pb.solver().solve(net.loads, pb.z_fixed());
+    net.dual = dual_from_force_densities(net.form, topo, w, Eigen::MatrixX2d::Zero(topo.num_dual_vertices, 2));
     return false;
   }
   pb.set_area_floor(st.n.X);
@@ -711,7 +712,7 @@ ThrustNetwork fit_equilibrium_network(const FormDiagram& form, const TnaTopology
   t0 = Clock::now();
   Problem pb(form, topo, target, o.plan_weight);
   State st;
-  if (!start(pb, form, topo, o, net, st)) {
+  if (!start(pb, form, topo, target, o, net, st)) {
     net.time_best_fit_s = seconds_since(t0);
     return net;
   }

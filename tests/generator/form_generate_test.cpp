@@ -305,3 +305,27 @@ TEST(Scenes, EveryBundledTargetSceneParsesCleanly) {
   }
   EXPECT_GE(n, 14);
 }
+
+// Issue 19 (Teaser at 450 / 700 form vertices: "supports/1: no form-diagram vertex"): a short
+// interior wall, much shorter than the edge length, keeps a form-diagram vertex at every vertex
+// count — the remesh may leave it between vertices, then the nearest ones move onto it.
+TEST(FormGenerate, ShortInteriorWallKeepsAVertexAtEveryCount) {
+  const auto H = make_expression_field("1.2 - 0.3*(x^2 + y^2)");
+  const std::vector<SupportSpec> sup = {{SupportSpec::Kind::BoundaryOuter, {}},
+                                        {SupportSpec::Kind::Polyline, {{0.3, 0.27}, {0.38, 0.3}}},
+                                        {SupportSpec::Kind::Point, {{-0.43, 0.21}}}};
+  for (int n : {150, 230, 310, 390}) {
+    FormGenerateOptions o;
+    o.target_vertices = n;
+    GeneratedForm g;
+    ASSERT_NO_THROW(g = generate_form_diagram(square(), *H, sup, o, "short wall")) << n << " vertices";
+    int on_wall = 0, on_point = 0;
+    for (Eigen::Index v = 0; v < g.form.vertices.rows(); ++v) {
+      if (!g.form.supported[v]) continue;
+      on_wall += polyline_distance(sup[1].points, g.form.vertices.row(v).transpose()) < 1e-6;
+      on_point += (g.form.vertices.row(v).transpose() - sup[2].points[0]).norm() < 1e-6;
+    }
+    EXPECT_GE(on_wall, 1) << n << " vertices";
+    EXPECT_EQ(on_point, 1) << n << " vertices";
+  }
+}
