@@ -21,6 +21,7 @@ struct BlocksArgs {
   std::string formats = "stl,3mf,glb,obj";
   std::string fit_from;
   bool quiet = false;
+  bool retry = false;
 };
 
 int run_blocks(const BlocksArgs& a) {
@@ -37,7 +38,7 @@ int run_blocks(const BlocksArgs& a) {
   pipeline::Json base = pipeline::Json::object();
   double spacing = 0;
   if (a.fit_from.empty()) {
-    fit.emplace(pipeline::run_fit(std::move(scene), {}, ro));
+    fit.emplace(pipeline::run_fit(std::move(scene), {0, a.retry}, ro));
     if (fit->failed()) {
       pipeline::write_failed_fit(*fit, a.out, "blocks");
       return kExitStrict;
@@ -88,6 +89,7 @@ CLI::App* add_blocks_command(CLI::App& app, int& exit_code) {
   CLI::App* cmd = app.add_subcommand("blocks", "Form diagram, best fit and staggered blocks with exports (paper §6)");
   cmd->add_option("scene", args->scene, "Scene file (JSON)")->required();
   cmd->add_option("--out", args->out, "Output folder (created; written atomically)")->required();
+  cmd->add_flag("--retry", args->retry, "When the fit gives no surface, try a grid form diagram (~576 square cells), then fit.method=reciprocal; report which was used");
   cmd->add_option("--set", args->sets, "Override a scene key (repeatable)");
   cmd->add_option("--thickness", args->thickness, "Shell thickness [m] (default blocks.thickness, else material.thickness)");
   cmd->add_option("--count", args->count, "Target number of blocks (default blocks.count = 250)")->check(CLI::Range(2, 1000000));

@@ -12,6 +12,7 @@ struct FitArgs {
   std::vector<std::string> sets;
   bool quiet = false;
   bool strict = false;
+  bool retry = false;
   int hausdorff_refine = 0;  // 0: the scene's fit.hausdorff_refine, else 8
 };
 
@@ -19,7 +20,7 @@ int run_fit(const FitArgs& a) {
   const pipeline::RunOptions ro{a.quiet, "fit"};
   gen::Scene scene = gen::load_scene(a.scene, a.sets);
   ro.warn(a.scene, scene.warnings);
-  const pipeline::FitStage fit = pipeline::run_fit(std::move(scene), {a.hausdorff_refine}, ro);
+  const pipeline::FitStage fit = pipeline::run_fit(std::move(scene), {a.hausdorff_refine, a.retry}, ro);
   gen::AtomicOutputDir out(a.out);
   pipeline::write_fit_outputs(out, fit, true);
   out.write("report.json", pipeline::fit_report(fit).dump(2) + "\n");
@@ -40,6 +41,7 @@ CLI::App* add_fit_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--hausdorff-refine", args->hausdorff_refine, "Hausdorff target sampling: subdivisions per triangle (default: fit.hausdorff_refine, else 8)")
       ->check(CLI::Range(1, 64));
   cmd->add_flag("--quiet,-q", args->quiet, "No progress on stderr");
+  cmd->add_flag("--retry", args->retry, "When the fit gives no surface, try a grid form diagram (~576 square cells), then fit.method=reciprocal; report which was used");
   cmd->add_flag("--strict", args->strict, "Exit 6 unless the result is converged and self-supporting");
   cmd->callback([args, &exit_code] { exit_code = guarded([&] { return run_fit(*args); }); });
   return cmd;

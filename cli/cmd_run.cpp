@@ -15,14 +15,14 @@ namespace {
 struct RunArgs {
   std::string scene, out;
   std::vector<std::string> sets;
-  bool quiet = false, fail_on_collapse = false;
+  bool quiet = false, fail_on_collapse = false, retry = false;
   std::string formats = "glb,obj";
 };
 
 int run_target(const RunArgs& a, const std::string& text) {
   const pipeline::RunOptions ro{a.quiet, "run"};
   const std::set<std::string> formats = pipeline::parse_formats(a.formats);
-  const pipeline::TargetRun t = pipeline::run_target(text, a.scene, ro);
+  const pipeline::TargetRun t = pipeline::run_target(text, a.scene, ro, {0, a.retry});
   const pipeline::FitStage& fit = t.fit;
   if (t.stopped_after_fit) {
     pipeline::write_failed_fit(fit, a.out, "run");
@@ -73,6 +73,7 @@ CLI::App* add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--out", args->out, "Output folder (created; written atomically)")->required();
   cmd->add_option("--set", args->sets, "Override a scene key (repeatable)");
   cmd->add_option("--formats", args->formats, "Block exports: comma list of stl, 3mf, glb, obj (default glb,obj)");
+  cmd->add_flag("--retry", args->retry, "When the fit gives no surface, try a grid form diagram (~576 square cells), then fit.method=reciprocal; report which was used");
   cmd->add_flag("--fail-on-collapse", args->fail_on_collapse, "Exit 7 when the structure does not stand");
   cmd->add_flag("--quiet,-q", args->quiet, "No progress on stderr");
   cmd->callback([args, &exit_code] { exit_code = guarded([&] { return run_all(*args); }); });

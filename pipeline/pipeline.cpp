@@ -1,5 +1,8 @@
 #include "pipeline/pipeline.h"
 
+#include <functional>
+#include <optional>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -63,7 +66,56 @@ FormStage run_form(gen::Scene scene, const RunOptions& ro) {
 
 bool FitStage::failed() const { return !gen::gives_surface(net.status) || !net.self_supporting; }
 
+namespace {
+FitStage run_fit_once(gen::Scene scene, const FitOptions& fo, const RunOptions& ro);
+}  // namespace
+
 FitStage run_fit(gen::Scene scene, const FitOptions& fo, const RunOptions& ro) {
+  if (!fo.retry) return run_fit_once(std::move(scene), fo, ro);
+  struct Alternative {
+    std::string name;
+    std::function<void(gen::Scene&)> apply;
+  };
+  const std::vector<Alternative> alternatives = {
+      {"scene", [](gen::Scene&) {}},
+      {"grid", [](gen::Scene& s) {  // ~576 square cells over the domain's bounding box
+         Eigen::Vector2d lo = s.domain.outer[0], hi = lo;
+         for (const auto& p : s.domain.outer) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+         const double aspect = (hi.x() - lo.x()) / std::max(hi.y() - lo.y(), 1e-300);
+         const int nx = std::clamp(int(std::lround(std::sqrt(576.0 * aspect))), 2, 288);
+         s.form = gen::GridSpec{nx, std::clamp(int(std::lround(576.0 / nx)), 2, 288), 0.0};
+       }},
+      {"fit.method=reciprocal", [](gen::Scene& s) { s.fit.method = gen::BestFitOptions::Method::Reciprocal; }},
+  };
+  std::optional<FitStage> first;
+  std::string first_error;
+  std::vector<std::pair<std::string, std::string>> attempts;
+  for (const auto& alt : alternatives) {
+    gen::Scene s = scene;
+    alt.apply(s);
+    if (alt.name != "scene") ro.log("retry: " + alt.name);
+    try {
+      FitStage f = run_fit_once(std::move(s), fo, ro);
+      attempts.emplace_back(alt.name, gen::to_string(f.net.status) + std::string(f.failed() ? " (no surface)" : ""));
+      if (!f.failed()) {
+        f.alternative = alt.name;
+        f.attempts = attempts;
+        if (alt.name != "scene") ro.log("retry: used " + alt.name);
+        return f;
+      }
+      if (!first) first.emplace(std::move(f));
+    } catch (const InvalidInput& e) {
+      if (alt.name == "scene") first_error = e.what();
+      attempts.emplace_back(alt.name, std::string("error: ") + e.what());
+    }
+  }
+  if (!first) throw InvalidInput(first_error + " (no alternative of --retry worked either)");
+  first->attempts = attempts;
+  return std::move(*first);
+}
+
+namespace {
+FitStage run_fit_once(gen::Scene scene, const FitOptions& fo, const RunOptions& ro) {
   const auto t_start = Clock::now();
   FitStage f;
   auto t0 = Clock::now();
@@ -107,6 +159,7 @@ FitStage run_fit(gen::Scene scene, const FitOptions& fo, const RunOptions& ro) {
   f.time_total_s = seconds_since(t_start);
   return f;
 }
+}  // namespace
 
 std::shared_ptr<gen::HeightField> fitted_surface(const FitStage& fit) {
   try {
@@ -205,7 +258,7 @@ GeneratedSimulation run_generated_simulation(const gen::Scene& sc, const BlocksS
   return g;
 }
 
-TargetRun run_target(const std::string& text, const std::string& path, const RunOptions& ro) {
+TargetRun run_target(const std::string& text, const std::string& path, const RunOptions& ro, const FitOptions& fo) {
   std::vector<std::string> sim_warnings;
   sim::SimulationSpec spec = sim::parse_simulation(text, path, &sim_warnings);
   ro.warn(path, sim_warnings);
@@ -214,7 +267,7 @@ TargetRun run_target(const std::string& text, const std::string& path, const Run
   if (!spec.verdict_after_ramp_set) spec.settings.verdict_after_ramp = true;
   gen::Scene scene = gen::parse_scene(text, path);
   ro.warn(path, scene.warnings);
-  TargetRun r{run_fit(std::move(scene), {}, ro), false, std::nullopt, std::nullopt};
+  TargetRun r{run_fit(std::move(scene), fo, ro), false, std::nullopt, std::nullopt};
   if (r.fit.failed()) {
     r.stopped_after_fit = true;
     return r;

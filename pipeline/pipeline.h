@@ -65,6 +65,10 @@ struct FitStage {
   double max_height_error = 0.0;     ///< over the diagonal
   gen::HausdorffResult hausdorff;    ///< absolute [m]
   double time_form_s = 0.0, time_metrics_s = 0.0, time_total_s = 0.0;
+  /// With FitOptions::retry: the alternative that gave this result ("scene" = the scene's own
+  /// settings) and every attempt in order with its outcome (status or error message).
+  std::string alternative = "scene";
+  std::vector<std::pair<std::string, std::string>> attempts;
   /// True when the fit gives no surface to build blocks on (diverged, tension required, not
   /// reachable in compression, or not self-supporting).
   bool failed() const;
@@ -74,6 +78,11 @@ struct FitStage {
 inline constexpr int kDefaultHausdorffRefine = 8;
 struct FitOptions {
   int hausdorff_refine = 0;      ///< > 0: overrides the scene's fit.hausdorff_refine (CLI --hausdorff-refine)
+  /// CLI --retry: when the scene's own settings give no surface (a failed status, or a form
+  /// diagram that cannot be built), try the documented alternatives in order — a grid form
+  /// diagram of ~576 square cells over the domain ("grid"), then the paper's fit method (fit.method = reciprocal) on the
+  /// scene's form diagram — and keep the first that gives a surface (else the scene's result).
+  bool retry = false;
 };
 /// Scene → Γ (grid, file or generated) → least-squares diagrams → best fit → Table 1 metrics.
 FitStage run_fit(gen::Scene scene, const FitOptions& fo, const RunOptions& ro);
@@ -121,7 +130,8 @@ struct TargetRun {
 /// Scene text (overrides applied) → simulation settings (checked first: a bad key fails before
 /// minutes of work) → fit → blocks → Bullet. Generated shells' verdict is on motion after the
 /// gravity ramp unless the scene sets simulation.verdict_after_ramp.
-TargetRun run_target(const std::string& scene_text, const std::string& path, const RunOptions& ro);
+TargetRun run_target(const std::string& scene_text, const std::string& path, const RunOptions& ro,
+                     const FitOptions& fo = {});
 
 // --- validation assemblies ---------------------------------------------------------------------
 

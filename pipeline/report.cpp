@@ -121,6 +121,14 @@ Json fit_report(const FitStage& f, const std::string& command) {
   r["max_force_density"] = f.net.w.size() ? f.net.w.maxCoeff() : 0.0;
   r["load_model"] = f.scene.loads == gen::LoadModel::Surface ? "surface" : "projected";
   r["load_iterations"] = f.net.load_iterations;
+  if (!f.attempts.empty()) {
+    Json tries = Json::array();
+    for (const auto& [alt, outcome] : f.attempts) tries.push_back({{"alternative", alt}, {"outcome", outcome}});
+    r["retry"] = {{"used", f.failed() ? "none" : f.alternative}, {"attempts", tries}};
+  } else if (f.failed()) {
+    r["suggestion"] = "no surface with the scene's settings: `--retry` tries a grid form diagram of ~576 square cells "
+                      "(--set 'form_diagram={\"grid\":{\"nx\":24,\"ny\":24}}' on a square plan), then --set fit.method=\"reciprocal\"";
+  }
   r["fit_method"] = f.scene.fit.method == gen::BestFitOptions::Method::Equilibrium ? "equilibrium" : "reciprocal";
   r["load_mismatch"] = nan_to_null(f.net.load_mismatch);
   r["max_plan_move"] = nan_to_null(f.net.max_plan_move / f.diagonal);

@@ -419,3 +419,24 @@ TEST(Cli, BlocksReuseAPreviousFit) {
 }
 
 }  // namespace
+
+// Issue 19 fallbacks: a thin strip whose generated form diagram cannot be built (too thin for
+// the asked vertex count) fails with exit 3 and a message; with --retry the fit goes on with the
+// first documented alternative that works (a grid of square cells) and report.json says which.
+TEST(Cli, RetryUsesTheFirstAlternativeThatGivesASurface) {
+  const std::string scene = masonry::test::data_path("scenes/retry_thin_strip.json");
+  const fs::path plain = fresh_dir("retry-plain"), retried = fresh_dir("retry");
+  const RunResult a = run("fit " + scene + " --out " + plain.string() + " --quiet");
+  EXPECT_EQ(a.code, 3) << a.output;
+  EXPECT_NE(a.output.find("too thin"), std::string::npos) << a.output;
+  EXPECT_FALSE(fs::exists(plain));
+  const RunResult b = run("fit " + scene + " --out " + retried.string() + " --quiet --retry");
+  ASSERT_EQ(b.code, 0) << b.output;
+  const auto rep = nlohmann::json::parse(slurp(retried / "report.json"));
+  EXPECT_EQ(rep["status"], "converged");
+  EXPECT_EQ(rep["retry"]["used"], "grid");
+  EXPECT_TRUE(rep["self_supporting"].get<bool>());
+  ASSERT_EQ(rep["retry"]["attempts"].size(), 2u);
+  EXPECT_NE(rep["retry"]["attempts"][0]["outcome"].get<std::string>().find("too thin"), std::string::npos);
+  EXPECT_GT(rep["vertices"].get<int>(), 400) << "the grid has square cells (~576), not 24 x 24 slivers";
+}
