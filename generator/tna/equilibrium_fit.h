@@ -8,21 +8,24 @@
 // of the force-density method,
 //     L_UU(w) x_U = -L_UB x_B,  L_UU(w) y_U = -L_UB y_B,  L_UU(w) z_U = p_U - L_UB z_B,
 // so horizontal and vertical equilibrium hold to round-off (one Cholesky factorization, three
-// solves) and compression (w > 0) holds by construction, w = exp(θ). The descent (L-BFGS on θ
-// with an Armijo line search on the objective actually evaluated, so it never goes uphill)
-// minimises
-//     E(θ) = Σ_U (z_u − H(x_u, y_u))² + α Σ_U |(x_u, y_u) − (x0_u, y0_u)|²,
+// refined solves) and compression (w > 0) holds by construction, w = exp(θ). The descent
+// (Levenberg–Marquardt on θ: Gauss–Newton steps by matrix-free conjugate gradients, Jacobian
+// products and adjoints three solves each; a step is kept only when E itself drops, so it
+// never goes uphill) minimises the least-squares objective
+//     E(θ) = Σ_U (z_u − H(x_u, y_u))² + α Σ_U |(x_u, y_u) − (x0_u, y0_u)|² + barriers + closure,
 // the paper's height objective plus a plan term that keeps Γ near the input diagram (α =
-// BestFitOptions::plan_weight), plus a soft barrier per face of Γ that enters once the face
-// shrinks below half its reference area (a collapsed face leaves a vertex without load and no
-// room for blocks); faces below 2 % of it, or inverted, are rejected outright. Force densities
-// stay within [1e-10, 1e2] × the mean of the scaled start (BestFitOptions bounds): w → 0 is a
-// zero-force edge, the upper bound keeps the thrust finite where H is flat. Γ moves where equilibrium needs it to (open edges bow inward,
-// zero-force families go to w → 0) — the reciprocal Γ* of the result is exact (Maxwell) except
-// around closed support groups, which here take a net horizontal reaction (reported).
-// Loads p(x, y, z) are held fixed during a descent pass and refreshed between passes until they
-// change by less than BestFitOptions::load_tolerance (relative), so the final loads are the
-// loads of the final surface.
+// BestFitOptions::plan_weight); soft barriers for faces below half their reference area and
+// unsupported edges below a quarter of their length (hard floors at 2 %: a collapsed face or
+// edge leaves a vertex without load and no room for blocks); and an augmented-Lagrangian term
+// that gives closed support groups (TnaTopology::closed_support_groups) zero net horizontal
+// reaction, as the paper's single-valued Γ* does. Force densities stay within
+// [1e-10, 1e2] × the mean of the scaled start: w → 0 is a zero-force edge, the upper bound keeps
+// the thrust finite where H is flat. Γ moves where equilibrium needs it to (open edges bow
+// inward); the reciprocal Γ* of the result is exact up to the closure residual (reported as
+// ThrustNetwork::support_group_reaction).
+// Loads p(x, y, z) are held fixed during a descent pass and refreshed between passes (with the
+// closure multipliers); at the end they are made the loads of the final surface with the
+// thrust scale re-fitted each time (ThrustNetwork::load_mismatch keeps what is left).
 #include <Eigen/Core>
 
 #include "generator/tna/best_fit.h"
