@@ -81,15 +81,20 @@ class Problem {
     for (const Rim& r : rim_) c.row(r.group) += w[r.edge] * (X.row(r.out) - X.row(r.in)) / w_ref_;
     return c;
   }
-  // Multiplier step; returns max |R_g| relative to the largest edge force (before the step).
-  double update_multipliers(const Eigen::VectorXd& w, const Eigen::MatrixX2d& X) {
+  // Max net horizontal reaction |R_g| of a closed support group relative to the largest edge force.
+  double group_reaction(const Eigen::VectorXd& w, const Eigen::MatrixX2d& X) const {
     if (lambda_.rows() == 0) return 0.0;
-    const Eigen::MatrixX2d c = group_closure(w, X);
-    lambda_ += kClosurePenalty * c;
     double fmax = kTiny;
     for (size_t e = 0; e < topo_.edges.size(); ++e)
       fmax = std::max(fmax, w[Eigen::Index(e)] * (X.row(topo_.edges[e][1]) - X.row(topo_.edges[e][0])).norm());
-    return c.rowwise().norm().maxCoeff() * w_ref_ / fmax;
+    return group_closure(w, X).rowwise().norm().maxCoeff() * w_ref_ / fmax;
+  }
+  // Multiplier step; returns group_reaction before the step.
+  double update_multipliers(const Eigen::VectorXd& w, const Eigen::MatrixX2d& X) {
+    if (lambda_.rows() == 0) return 0.0;
+    const double reaction = group_reaction(w, X);
+    lambda_ += kClosurePenalty * group_closure(w, X);
+    return reaction;
   }
   void set_reference_force_density(double w_ref) { w_ref_ = w_ref; }
   int closure_rows() const { return int(2 * lambda_.rows()); }
@@ -575,25 +580,6 @@ std::string descend_pass(Problem& pb, const TnaTopology& topo, const BestFitOpti
   return st.iterations >= o.max_iterations ? "iteration_cap" : "pass_cap";
 }
 
-// Max net horizontal reaction of a closed support group relative to the largest edge force.
-double support_group_reaction(const TnaTopology& topo, const Eigen::MatrixX2d& X, const Eigen::VectorXd& w) {
-  double fmax = kTiny, worst = 0.0;
-  for (size_t e = 0; e < topo.edges.size(); ++e)
-    fmax = std::max(fmax, w[Eigen::Index(e)] * (X.row(topo.edges[e][1]) - X.row(topo.edges[e][0])).norm());
-  std::vector<int> group_of(topo.num_vertices, -1);
-  for (size_t k = 0; k < topo.closed_support_groups.size(); ++k)
-    for (int v : topo.closed_support_groups[k]) group_of[v] = int(k);
-  std::vector<Eigen::RowVector2d> sum(topo.closed_support_groups.size(), Eigen::RowVector2d::Zero());
-  for (size_t e = 0; e < topo.edges.size(); ++e) {
-    const auto [i, j] = topo.edges[e];
-    const Eigen::RowVector2d f = w[Eigen::Index(e)] * (X.row(j) - X.row(i));
-    if (group_of[i] >= 0 && group_of[i] != group_of[j]) sum[group_of[i]] += f;
-    if (group_of[j] >= 0 && group_of[j] != group_of[i]) sum[group_of[j]] -= f;
-  }
-  for (const auto& s : sum) worst = std::max(worst, s.norm() / fmax);
-  return worst;
-}
-
 // Final loads = the loads of the final surface: the fixed point p = p(Γ, z) at the shape of
 // w, with the thrust scale re-fitted each time (z = r a(p) + b, Eq. 15) so that the iteration
 // cannot run away when the loads grow with the heights (a plain Picard iteration at fixed w
@@ -636,7 +622,7 @@ void finish(Problem& pb, const FormDiagram& form, const TnaTopology& topo, const
   net.max_height_deviation = 0.0;
   for (int v : topo.unsupported) net.max_height_deviation = std::max(net.max_height_deviation, std::abs(n.z[v] - n.s[v]));
   net.gradient_norm = pb.gradient(w, n).cwiseAbs().maxCoeff();
-  net.support_group_reaction = support_group_reaction(topo, n.X, w);
+  net.support_group_reaction = pb.group_reaction(w, n.X);
 
   ReciprocalResult& fr = net.final_reciprocal;
   fr.method = "equilibrium";
