@@ -1,0 +1,74 @@
+#pragma once
+// Quasi-static contact verdict: rigid blocks joined by compliant, no-tension contacts with
+// non-associative Coulomb slip (no dilation), starting from zero stress, loads ramped from zero.
+// Unlike the rigid-block LP (rbe.h), which asks whether *some* compressive equilibrium exists
+// and so admits locked-in clamping forces that blocks placed on formwork never develop, this
+// follows the one load path a built structure takes: gravity switched on in steps, then a load
+// grown until the structure turns into a mechanism. In the spirit of compas_cra's penalty
+// formulation (Kao et al. 2022), written as convex incremental energy minimisations:
+//
+//   per load step, for fixed friction bounds Y_k = μ f_n,k:
+//   Π(x) = Σ_k [ ½ k_n max(−g_k, 0)² + H(δt_k − s_k; k_t, Y_k) ] − F·x,   H = Huber's function,
+//
+// x = (translation, rotation) of every block about its centroid (small displacements), g_k the
+// opening and δt_k the tangential relative displacement of contact point k, s_k its slip so far.
+// Newton with a backtracking line search (Hessian factored by CHOLMOD) minimises Π; an outer
+// fixed point (inexact early passes, relaxed when it oscillates) makes the bounds Coulomb's
+// (Y_k = μ f_n,k at the solution); the slips are updated when a step converges. A mechanism makes Π unbounded below: the displacements run away past
+// `collapse_displacement`. Forces do not depend on the stiffness scale (linear kinematics and a
+// positively homogeneous contact law), only displacements do: `compliance` sets what "small"
+// means, and the verdict is the same for any stiff enough joint.
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "verify/rbe.h"
+
+namespace masonry::verify {
+
+struct ContactOptions {
+  /// Joint closure under a stress of ρ g L, over L: the normal stiffness per unit area is
+  /// ρ g / compliance (≈ 2e10 Pa/m for stone at the default), so elastic displacements are
+  /// about compliance × L.
+  double compliance = 1e-6;
+  double shear_ratio = 0.5;             ///< k_t / k_n
+  int gravity_steps = 8;                ///< gravity ramp 1/N, 2/N, ..., 1
+  double gravity_sign = 1.0;            ///< −1: gravity reversed (a sanity check: must not stand)
+  /// Collapse when a block's displacement exceeds this × compliance × L (a mechanism runs away by
+  /// ~1e12 × the elastic scale; an elastic state stays at ~1).
+  double collapse_displacement = 1e4;
+  double tolerance = 1e-8;              ///< residual force / mean block weight (moments / that × L)
+  int max_newton = 100;                 ///< Newton steps per friction-bound pass
+  int max_fixed_point = 200;            ///< friction-bound passes per load step
+  double friction_tolerance = 1e-6;     ///< bound change / largest bound at which the passes stop
+  double max_load_factor = 1e3;         ///< λ search bound ("unbounded" when reached)
+  int bisections = 14;                  ///< of the collapse load after it is bracketed
+};
+
+struct ContactResult {
+  /// "stands" (full gravity, converged, small displacements), "collapses" (a mechanism under
+  /// self-weight), "not_converged" (the friction fixed point or Newton did not settle)
+  std::string status;
+  bool stands = false;
+  double gravity_reached = 0.0;         ///< fraction of gravity at the last converged step
+  double max_displacement_m = 0.0;      ///< at the last converged state
+  double max_displacement_rel = 0.0;    ///< over the characteristic length
+  /// Blocks moving most in the failing (or last) step, largest first (up to 8).
+  std::vector<int> first_moving;
+  // load factor (PointLoad / Horizontal only, when it stands)
+  std::string load_status;              ///< "collapse_load", "unbounded", "not_run"
+  double load_factor = 0.0;             ///< largest λ with a converged equilibrium
+  std::vector<int> collapse_blocks;     ///< moving most at the first failing λ
+  int contact_points = 0, open_contacts = 0, sliding_contacts = 0;  ///< at the last converged state
+  int newton_iterations = 0, factorizations = 0;
+  double solve_s = 0.0;
+};
+
+/// The verdict under self-weight (ramped), then (PointLoad / Horizontal) the largest load factor
+/// λ reached by growing the load from the settled state (bracketing, then bisection on restarts
+/// from the last converged state).
+/// \throws InvalidInput for an assembly the LP would refuse (no blocks, no support contact).
+ContactResult solve_contact(const gen::BlockAssembly& a, const std::vector<Interface>& interfaces, LoadPattern pattern,
+                            int load_block = -1, const ContactOptions& options = {});
+
+}  // namespace masonry::verify
