@@ -103,7 +103,7 @@ int main(int argc, char** argv) {
         rep["stopped_after"] = "fit";
         rc = masonry::kExitStrict;
       } else {
-        rep = masonry::pipeline::run_report(run.fit, *run.blocks, *run.simulation);
+        rep = masonry::pipeline::run_report(run.fit, *run.blocks, *run.statics, *run.simulation);
       }
     } catch (const std::exception& e) {
       rc = 1;

@@ -37,7 +37,7 @@ int run_target(const RunArgs& a, const std::string& text) {
   out.write("sequence.csv", sim::recording_csv(g.recording));
   out.write("collapse.glb", sim::recording_glb(g.assembly.assembly, g.recording));
   pipeline::write_frames(out, g.assembly.assembly, g.recording);
-  out.write("report.json", pipeline::run_report(fit, b, g).dump(2) + "\n");
+  out.write("report.json", pipeline::run_report(fit, b, *t.statics, g).dump(2) + "\n");
   out.commit();
   ro.log("wrote " + a.out +
          "/{report.json, thrust.obj, diagrams.json, form.svg, force.svg, pattern.svg, render.png, parts.json, parts.csv, " +

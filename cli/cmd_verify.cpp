@@ -1,7 +1,10 @@
-// masonry verify SCENE.json --out DIR [--load none|point[:BLOCK]|tilt]: rigid-block equilibrium (LP).
+// masonry verify SCENE.json --out DIR [--load none|point[:BLOCK]|tilt]: rigid-block equilibrium (LP)
+// of an assembly scene; on a target scene: fit → blocks → the LP and the quasi-static contact
+// verdict on the generated blocks (no Bullet).
 #include "cli/commands.h"
 #include "pipeline/outputs.h"
 #include "pipeline/report.h"
+#include "generator/core/json_reader.h"
 #include "verify/rbe_svg.h"
 
 namespace masonry::cli {
@@ -14,10 +17,45 @@ struct VerifyArgs {
   bool quiet = false, fail = false;
 };
 
+// A target scene: the pipeline to blocks, then both static verdicts on the bodies `run` simulates.
+int run_verify_target(const VerifyArgs& a, const std::string& text) {
+  const pipeline::RunOptions ro{a.quiet, "verify"};
+  if (a.load != "none" && a.load != "point")
+    throw InvalidInput("--load " + a.load + ": a target scene is verified under self-weight and the point load of `run` (none or point)");
+  std::vector<std::string> sim_warnings;
+  const sim::SimulationSpec spec = sim::parse_simulation(text, a.scene, &sim_warnings);
+  ro.warn(a.scene, sim_warnings);
+  gen::Scene scene = gen::parse_scene(text, a.scene);
+  ro.warn(a.scene, scene.warnings);
+  if (!scene.blocks.planar_joints)
+    throw InvalidInput(a.scene + ": /blocks/planar_joints: false gives twisted joints, which no static verdict can use (set it true)");
+  const pipeline::FitStage fit = pipeline::run_fit(std::move(scene), {}, ro);
+  if (fit.failed()) {
+    pipeline::write_failed_fit(fit, a.out, "verify");
+    return kExitStrict;
+  }
+  gen::TessellationOptions to = fit.scene.blocks;
+  to.form_spacing = pipeline::form_spacing(fit);
+  const pipeline::BlocksStage b = pipeline::run_blocks(fit.scene, *pipeline::fitted_surface(fit), to, fit.scene.print_scale, spec.friction, ro);
+  const pipeline::GeneratedStatic st = pipeline::run_generated_static(fit.scene, b, spec, ro);
+  pipeline::Json r = pipeline::blocks_report(pipeline::fit_report(fit, "verify"), b);
+  r["command"] = "verify";
+  r["static_equilibrium"] = st.error.empty() ? pipeline::Json(st.lp.feasible) : pipeline::Json(nullptr);
+  r["static_load_factor"] = st.error.empty() && st.lp.feasible ? pipeline::Json(st.lp_loaded.load_factor) : pipeline::Json(nullptr);
+  r["contact_stands"] = st.error.empty() ? pipeline::Json(st.contact.stands) : pipeline::Json(nullptr);
+  r["contact_load_factor"] = st.error.empty() && st.contact.stands ? pipeline::Json(st.contact.load_factor) : pipeline::Json(nullptr);
+  r["static"] = pipeline::static_report(st);
+  gen::AtomicOutputDir out(a.out);
+  out.write("report.json", r.dump(2) + "\n");
+  out.commit();
+  return a.fail && !(st.error.empty() && st.lp.feasible && st.contact.stands) ? kExitCollapsed : kExitOk;
+}
+
 int run_verify(const VerifyArgs& a) {
   const pipeline::RunOptions ro{a.quiet, "verify"};
-  const sim::AssemblyScene sc = pipeline::load_assembly_scene(
-      a.scene, a.sets, "/assembly: missing; `verify` runs validation assemblies (generated blocks: not yet)", ro);
+  const std::string text = pipeline::scene_text(a.scene, a.sets);
+  if (!masonry::parse_json(text, a.scene).contains("assembly")) return run_verify_target(a, text);
+  const sim::AssemblyScene sc = pipeline::load_assembly_scene(a.scene, a.sets, "/assembly: missing", ro);
   verify::LoadPattern pattern = verify::LoadPattern::None;
   int block = sc.load_block;
   if (a.load == "tilt") {
@@ -54,13 +92,13 @@ int run_verify(const VerifyArgs& a) {
 
 CLI::App* add_verify_command(CLI::App& app, int& exit_code) {
   auto args = std::make_shared<VerifyArgs>();
-  CLI::App* cmd = app.add_subcommand("verify", "Static rigid-block equilibrium (LP, CLP) of an assembly scene");
-  cmd->add_option("scene", args->scene, "Scene file with an `assembly` key")->required();
+  CLI::App* cmd = app.add_subcommand("verify", "Static verdicts: rigid-block LP of an assembly scene; LP + contact model on a target scene's generated blocks");
+  cmd->add_option("scene", args->scene, "Assembly scene (`assembly` key) or target scene")->required();
   cmd->add_option("--out", args->out, "Output folder (created; written atomically)")->required();
   cmd->add_option("--load", args->load, "none | point[:BLOCK] | tilt (max load factor λ)");
   cmd->add_option("--pyramid-sides", args->sides, "Sides of the inscribed friction pyramid")->check(CLI::Range(3, 256));
   cmd->add_option("--set", args->sets, "Override a scene key (repeatable)");
-  cmd->add_flag("--fail-on-infeasible", args->fail, "Exit 7 when no equilibrium exists");
+  cmd->add_flag("--fail-on-infeasible", args->fail, "Exit 7 when no equilibrium exists (target scenes: or the contact verdict collapses)");
   cmd->add_flag("--quiet,-q", args->quiet, "No progress on stderr");
   cmd->callback([args, &exit_code] { exit_code = guarded([&] { return run_verify(*args); }); });
   return cmd;

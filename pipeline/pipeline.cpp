@@ -258,6 +258,80 @@ GeneratedSimulation run_generated_simulation(const gen::Scene& sc, const BlocksS
   return g;
 }
 
+// Load steps of the contact verdict's point-load search in `run` / `verify` on generated shells:
+// with rigid abutments and no dilation, wedging makes the small-displacement model carry loads far
+// above Bullet's (notes/static-verdicts.md), and each step costs seconds on a few hundred blocks.
+constexpr int kStaticLoadSteps = 12;
+
+GeneratedStatic run_generated_static(const gen::Scene& sc, const BlocksStage& b, const sim::SimulationSpec& spec,
+                                     const RunOptions& ro) {
+  const auto t0 = std::chrono::steady_clock::now();
+  GeneratedStatic g;
+  sim::GeneratedAssemblyOptions go;
+  go.density_kg_m3 = sc.material.density_kg_m3;
+  go.friction = spec.friction;
+  go.fix_supported = spec.supported_blocks == "fixed";
+  go.fixed_as_pieces = false;
+  try {
+    g.assembly = sim::assembly_from_tessellation(b.shell, go);
+    const auto& tb = g.assembly.tessellation_block;
+    int load = g.assembly.assembly.load_block;
+    if (spec.load_block >= 0) {
+      const auto it = std::find(tb.begin(), tb.end(), spec.load_block);
+      if (it != tb.end()) load = int(it - tb.begin());
+    }
+    g.load_block = tb[size_t(load)];
+    g.interfaces = verify::find_interfaces(g.assembly.assembly);
+    std::vector<int> touching(g.assembly.assembly.blocks.size(), 0);
+    for (const auto& f : g.interfaces) {
+      touching[size_t(f.a)]++;
+      if (f.b >= 0) touching[size_t(f.b)]++;
+    }
+    for (size_t i = 0; i < touching.size(); ++i)
+      if (touching[i] == 0) g.isolated_blocks.push_back(tb[i]);
+    if (!g.isolated_blocks.empty())
+      ro.warn(sc.path, {std::to_string(g.isolated_blocks.size()) + " blocks share no planar interface with anything (first: block " +
+                        std::to_string(g.isolated_blocks[0]) + "): the static verdicts see them fall"});
+    ro.log("static verdicts: " + std::to_string(g.interfaces.size()) + " interfaces, " +
+           std::to_string(g.assembly.assembly.blocks.size()) + " blocks");
+    const auto& a = g.assembly.assembly;
+    g.lp = verify::solve_rbe(a, g.interfaces, verify::LoadPattern::None);
+    if (g.lp.feasible) g.lp_loaded = verify::solve_rbe(a, g.interfaces, verify::LoadPattern::PointLoad, load);
+    verify::RbeOptions up;
+    up.gravity_sign = -1;
+    g.lp_reversed = verify::solve_rbe(a, g.interfaces, verify::LoadPattern::None, -1, up);
+    verify::ContactOptions co;
+    co.max_load_steps = kStaticLoadSteps;
+    if (!ro.quiet)
+      co.progress = [&ro](const char* phase, double p, const char* outcome, int newton) {
+        ro.log(std::string("contact: ") + phase + " " + fmt(p) + (std::string(phase) == "gravity" ? " g " : " W ") +
+               outcome + " (" + std::to_string(newton) + " Newton steps)");
+      };
+    g.contact = verify::solve_contact(a, g.interfaces, verify::LoadPattern::PointLoad, load, co);
+    verify::ContactOptions cup;
+    cup.gravity_sign = -1;
+    g.contact_reversed = verify::solve_contact(a, g.interfaces, verify::LoadPattern::None, -1, cup);
+    g.sanity_failed = g.contact_reversed.stands;
+    // assembly block ids → shell block ids
+    for (auto* ids : {&g.contact.first_moving, &g.contact.collapse_blocks, &g.contact_reversed.first_moving})
+      for (int& i : *ids) i = tb[size_t(i)];
+  } catch (const InvalidInput& e) {
+    g.error = e.what();
+  }
+  g.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!g.error.empty()) {
+    ro.warn(sc.path, {"static verdicts not run: " + g.error});
+  } else {
+    ro.log(std::string("LP: ") + (g.lp.feasible ? "equilibrium, point-load factor " + fmt(g.lp_loaded.load_factor)
+                                                  : "no equilibrium (tension needed " + fmt(g.lp.tension_needed) + " W)") +
+           (g.lp_reversed.feasible ? " (also with gravity reversed: locked-in forces, no certificate)" : "") +
+           "; contact: " + g.contact.status +
+           (g.contact.stands ? ", point-load factor " + fmt(g.contact.load_factor) : "") + " (" + fmt(g.time_s) + " s)");
+    if (g.sanity_failed) ro.warn(sc.path, {"contact verdict stands with gravity reversed: its verdicts are not to be trusted"});
+  }
+  return g;
+}
+
 TargetRun run_target(const std::string& text, const std::string& path, const RunOptions& ro, const FitOptions& fo) {
   std::vector<std::string> sim_warnings;
   sim::SimulationSpec spec = sim::parse_simulation(text, path, &sim_warnings);
@@ -267,7 +341,7 @@ TargetRun run_target(const std::string& text, const std::string& path, const Run
   if (!spec.verdict_after_ramp_set) spec.settings.verdict_after_ramp = true;
   gen::Scene scene = gen::parse_scene(text, path);
   ro.warn(path, scene.warnings);
-  TargetRun r{run_fit(std::move(scene), fo, ro), false, std::nullopt, std::nullopt};
+  TargetRun r{run_fit(std::move(scene), fo, ro), false, std::nullopt, std::nullopt, std::nullopt};
   if (r.fit.failed()) {
     r.stopped_after_fit = true;
     return r;
@@ -276,6 +350,7 @@ TargetRun run_target(const std::string& text, const std::string& path, const Run
   gen::TessellationOptions to = sc.blocks;
   to.form_spacing = form_spacing(r.fit);
   r.blocks = run_blocks(sc, *fitted_surface(r.fit), to, sc.print_scale, spec.friction, ro);
+  r.statics = run_generated_static(sc, *r.blocks, spec, ro);
   r.simulation = run_generated_simulation(sc, *r.blocks, std::move(spec), ro);
   return r;
 }

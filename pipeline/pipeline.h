@@ -25,6 +25,7 @@
 #include "sim/assembly_scene.h"
 #include "sim/generated_assembly.h"
 #include "sim/protocols.h"
+#include "verify/contact.h"
 #include "verify/rbe.h"
 
 namespace masonry::pipeline {
@@ -119,16 +120,40 @@ struct GeneratedSimulation {
 GeneratedSimulation run_generated_simulation(const gen::Scene& sc, const BlocksStage& b, sim::SimulationSpec spec,
                                              const RunOptions& ro);
 
+// --- static verdicts on generated blocks --------------------------------------------------------
+
+struct GeneratedStatic {
+  sim::GeneratedAssembly assembly;       ///< the same bodies as the simulation's (abutments, fixed springers)
+  std::vector<verify::Interface> interfaces;
+  std::vector<int> isolated_blocks;      ///< shell block ids without any interface (a geometry defect)
+  int load_block = -1;                   ///< shell block id (parts.json) under the point load: the simulation's
+  verify::RbeResult lp, lp_loaded;       ///< rigid-block LP: self-weight; point load on load_block
+  verify::RbeResult lp_reversed;         ///< the LP with gravity reversed (feasible: locked-in forces, no certificate)
+  verify::ContactResult contact;         ///< quasi-static contact verdict with the point load grown to a mechanism
+  verify::ContactResult contact_reversed;///< gravity reversed: must not stand (sanity)
+  /// Empty, or why the verdicts could not run (e.g. non-planar joints with planar_joints off).
+  std::string error;
+  /// The contact model stood with gravity reversed: its verdicts are not to be trusted.
+  bool sanity_failed = false;
+  double time_s = 0.0;
+};
+/// The rigid-block LP and the contact verdict on the blocks of a tessellation, on the bodies the
+/// simulation uses (spec: friction, supported blocks, load block). Never throws for geometry the
+/// verdicts cannot use: the reason goes to `error`.
+GeneratedStatic run_generated_static(const gen::Scene& sc, const BlocksStage& b, const sim::SimulationSpec& spec,
+                                     const RunOptions& ro);
+
 // --- the whole job on a target scene (`masonry run`) --------------------------------------------
 
 struct TargetRun {
   FitStage fit;
   bool stopped_after_fit = false;            ///< the fit gave no surface: no blocks, no simulation
   std::optional<BlocksStage> blocks;
+  std::optional<GeneratedStatic> statics;    ///< LP and contact verdicts (before Bullet)
   std::optional<GeneratedSimulation> simulation;
 };
 /// Scene text (overrides applied) → simulation settings (checked first: a bad key fails before
-/// minutes of work) → fit → blocks → Bullet. Generated shells' verdict is on motion after the
+/// minutes of work) → fit → blocks → static verdicts (LP, contact) → Bullet. Generated shells' verdict is on motion after the
 /// gravity ramp unless the scene sets simulation.verdict_after_ramp.
 TargetRun run_target(const std::string& scene_text, const std::string& path, const RunOptions& ro,
                      const FitOptions& fo = {});

@@ -193,9 +193,14 @@ Json tessellation_report(const BlocksStage& b) {
               {"shell_volume_m3", m.shell_volume},
               {"thickness_m", b.options.thickness},
               {"min_radius_of_curvature_m", m.min_radius_of_curvature},
+              {"planar_joints", b.options.planar_joints},
+              {"joint_twist_max", m.joint_twist_max},
+              {"joint_twist_p95", m.joint_twist_p95},
+              {"joint_axis_deviation_deg", m.joint_axis_deviation_deg},
+              {"joint_lean_deg", m.joint_lean_deg},
               {"supports", b.abutments.size()},
               {"print_scale", b.export_options.print_scale},
-              {"timings", {{"quad_mesh_s", m.time_quad_mesh_s}, {"pattern_s", m.time_pattern_s}, {"solids_s", m.time_solids_s}}}};
+              {"timings", {{"quad_mesh_s", m.time_quad_mesh_s}, {"pattern_s", m.time_pattern_s}, {"joint_axes_s", m.time_joint_axes_s}, {"solids_s", m.time_solids_s}}}};
 }
 
 Json blocks_report(Json r, const BlocksStage& b) {
@@ -206,7 +211,44 @@ Json blocks_report(Json r, const BlocksStage& b) {
   return r;
 }
 
-Json run_report(const FitStage& fit, const BlocksStage& b, const GeneratedSimulation& g) {
+Json static_report(const GeneratedStatic& st) {
+  if (!st.error.empty()) return {{"error", st.error}};
+  auto contact = [](const verify::ContactResult& c) {
+    return Json{{"status", c.status},
+                {"diagnostic", c.diagnostic},
+                {"stands", c.stands},
+                {"gravity_reached", c.gravity_reached},
+                {"max_displacement_rel", c.max_displacement_rel},
+                {"first_moving_blocks", c.first_moving},
+                {"load_status", c.load_status},
+                {"load_factor", c.load_status == "not_run" ? Json(nullptr) : Json(c.load_factor)},
+                {"collapse_blocks", c.collapse_blocks},
+                {"contact_points", c.contact_points},
+                {"open_contacts", c.open_contacts},
+                {"sliding_contacts", c.sliding_contacts},
+                {"newton_iterations", c.newton_iterations},
+                {"time_s", c.solve_s}};
+  };
+  return {{"interfaces", st.interfaces.size()},
+          {"isolated_blocks", st.isolated_blocks},
+          {"load_block", st.load_block},
+          {"lp",
+           {{"status", st.lp.status},
+            {"feasible", st.lp.feasible},
+            {"tension_needed", st.lp.tension_needed},
+            {"load_factor", st.lp.feasible ? Json(st.lp_loaded.load_factor) : Json(nullptr)},
+            {"load_status", st.lp.feasible ? Json(st.lp_loaded.status) : Json(nullptr)},
+            {"reversed_gravity_feasible", st.lp_reversed.feasible},
+            {"certifies", st.lp.feasible && !st.lp_reversed.feasible},
+            {"variables", st.lp.variables},
+            {"time_s", st.lp.solve_s + st.lp_loaded.solve_s + st.lp_reversed.solve_s}}},
+          {"contact", contact(st.contact)},
+          {"contact_reversed_gravity", contact(st.contact_reversed)},
+          {"sanity", st.sanity_failed ? "failed: the contact verdict stands with gravity reversed" : "ok"},
+          {"time_s", st.time_s}};
+}
+
+Json run_report(const FitStage& fit, const BlocksStage& b, const GeneratedStatic& st, const GeneratedSimulation& g) {
   Json r = fit_report(fit, "run");
   r["command"] = "run";
   r["blocks"] = b.shell.metrics.blocks;
@@ -219,8 +261,13 @@ Json run_report(const FitStage& fit, const BlocksStage& b, const GeneratedSimula
   r["load_block"] = g.load_block;
   r["collapse_load_N"] = g.load.collapse_load_N;
   r["critical_tilt_factor"] = nullptr;
-  r["static_equilibrium"] = nullptr;
-  r["static_load_factor"] = nullptr;
+  const bool ran = st.error.empty();
+  r["static_equilibrium"] = ran ? Json(st.lp.feasible) : Json(nullptr);
+  r["static_load_factor"] = ran && st.lp.feasible ? Json(st.lp_loaded.load_factor) : Json(nullptr);
+  r["static_tension_needed"] = ran ? Json(st.lp.tension_needed) : Json(nullptr);
+  r["contact_stands"] = ran ? Json(st.contact.stands) : Json(nullptr);
+  r["contact_load_factor"] = ran && st.contact.stands ? Json(st.contact.load_factor) : Json(nullptr);
+  r["static"] = static_report(st);
   r["tessellation"] = tessellation_report(b);
   r["simulation"] = {{"preset", g.spec.settings.preset},
                      {"friction", g.spec.friction},
@@ -246,7 +293,8 @@ Json run_report(const FitStage& fit, const BlocksStage& b, const GeneratedSimula
                      {"release_wall_s", g.load.release.wall_s},
                      {"state_hash", std::to_string(g.load.release.state_hash)}};
   r["time_total_s"] = r.value("time_form_diagram_s", 0.0) + r.value("time_best_fit_s", 0.0) +
-                      b.shell.metrics.time_total_s + g.load.wall_s;
+                      b.shell.metrics.time_total_s + st.time_s + g.load.wall_s;
+  r["time_static_s"] = st.time_s;
   return r;
 }
 

@@ -21,7 +21,9 @@ Json tessellation_report(const BlocksStage& b);
 /// `masonry blocks`: `base` (a fit's report, or a previous run's) with the block keys.
 Json blocks_report(Json base, const BlocksStage& b);
 /// `masonry run` on a target scene.
-Json run_report(const FitStage& fit, const BlocksStage& b, const GeneratedSimulation& g);
+Json run_report(const FitStage& fit, const BlocksStage& b, const GeneratedStatic& st, const GeneratedSimulation& g);
+/// The "static" object of a run report: LP and contact verdicts with their sanity check.
+Json static_report(const GeneratedStatic& st);
 /// `masonry run` on an assembly scene.
 Json assembly_run_report(const sim::AssemblyScene& sc, const AssemblyRun& r);
 /// A release (formwork removal) of the Bullet protocols.

@@ -38,7 +38,7 @@ GeneratedAssembly assembly_from_tessellation(const gen::ShellBlocks& t, const Ge
     }
     if (inf.supported && (o.fix_supported || !abutted)) {
       // a fixed block collides like a dynamic one: as its convex pieces when it has them
-      if (b < pieces.size() && !pieces[b].empty()) {
+      if (o.fixed_as_pieces && b < pieces.size() && !pieces[b].empty()) {
         for (gen::Block piece : pieces[b]) {
           if (gen::mass_properties(piece).volume < 0)
             for (auto& face : piece.faces) std::reverse(face.begin(), face.end());

@@ -17,6 +17,10 @@ struct GeneratedAssemblyOptions {
   /// printed models: "a wooden base ... to hold the supported blocks in place"): every block
   /// touching a support is fixed.
   bool fix_supported = false;
+  /// A fixed block becomes a support as its convex collision pieces (Bullet) or, false, as its
+  /// own solid (the static verdicts: only its outer faces touch anything, and the cuts between
+  /// pieces need not be planar).
+  bool fixed_as_pieces = true;
 };
 
 struct GeneratedAssembly {

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
 
 #include "generator/core/errors.h"
@@ -203,7 +204,11 @@ class Solver {
       ++newton_iterations;
       const Eigen::VectorXd dx = solve(-e.grad);
       const double slope = e.grad.dot(dx);
-      if (!(slope < 0)) return small(e.grad, 1e3 * factor) ? Outcome::Converged : Outcome::NotConverged;
+      if (!(slope < 0)) {
+        if (small(e.grad, 1e3 * factor)) return Outcome::Converged;
+        failure = "Newton: no descent direction at gradient " + num(gradient_units(e.grad) * o_.tolerance) + " W/block";
+        return Outcome::NotConverged;
+      }
       // Line search on the convex, piecewise-quadratic Π: the directional derivative φ'(α) =
       // ∇Π(x + α dx)·dx increases with α; find where it changes sign (the step is grown while Π
       // still descends, until a mechanism runs away), then regula falsi (Illinois) to |φ'| ≤
@@ -234,7 +239,11 @@ class Solver {
       x = xn;
       if (max_displacement(x) > o_.collapse_displacement * o_.compliance * m_.L) return Outcome::Runaway;
     }
-    return small(evaluate(x, F, slip, Y, false).grad, factor) ? Outcome::Converged : Outcome::NotConverged;
+    const double g = gradient_units(evaluate(x, F, slip, Y, false).grad);
+    if (g <= factor) return Outcome::Converged;
+    failure = "Newton: gradient " + num(g * o_.tolerance) + " W/block after " + std::to_string(steps) + " steps (wanted " +
+              num(factor * o_.tolerance) + ")";
+    return Outcome::NotConverged;
   }
 
   // One load step from `from` to load F: a fixed point on the friction bounds. The first pass
@@ -253,13 +262,24 @@ class Solver {
       const Outcome out = minimise(x, F, from.slip, Y, o_.max_newton, factor);
       last_x = x;
       if (out != Outcome::Converged) return out;
+      auto bound_change = [&](double& change, double& scale) {
+        change = scale = 0;
+        for (size_t k = 0; k < m_.pts.size(); ++k) {
+          const double target = m_.mu * normal_force(m_.pts[k], x);
+          change = std::max(change, std::isinf(Y[k]) ? INFINITY : std::abs(target - Y[k]));
+          scale = std::max(scale, target);
+        }
+        return change <= o_.friction_tolerance * std::max(scale, 1e-300);
+      };
       double change = 0, scale = 0;
-      for (size_t k = 0; k < m_.pts.size(); ++k) {
-        const double target = m_.mu * normal_force(m_.pts[k], x);
-        change = std::max(change, std::isinf(Y[k]) ? INFINITY : std::abs(target - Y[k]));
-        scale = std::max(scale, target);
+      bool consistent = bound_change(change, scale);
+      if (consistent && factor > 1.0) {  // consistent after an inexact pass: settle x at these bounds
+        const Outcome tight = minimise(x, F, from.slip, Y, o_.max_newton, 1.0);
+        last_x = x;
+        if (tight != Outcome::Converged) return tight;
+        consistent = bound_change(change, scale);
       }
-      if (factor <= 1.0 && change <= o_.friction_tolerance * std::max(scale, 1e-300)) {
+      if (consistent) {
         to.x = x;
         to.slip = from.slip;
         for (size_t k = 0; k < m_.pts.size(); ++k) to.slip[k] = updated_slip(m_.pts[k], x, from.slip[k], Y[k]);
@@ -272,6 +292,8 @@ class Solver {
       rising = change > 0.95 * prev_change ? rising + 1 : 0;
       if (rising >= 3) omega = std::max(0.1, 0.5 * omega), rising = 0;  // oscillating: relax
       prev_change = change;
+      failure = "friction bounds still change by " + num(change / std::max(scale, 1e-300)) + " of the largest after " +
+                std::to_string(o_.max_fixed_point) + " passes";
     }
     return Outcome::NotConverged;
   }
@@ -308,8 +330,14 @@ class Solver {
   }
 
   int newton_iterations = 0, factorizations = 0;
+  std::string failure;  // why the last step did not converge
 
  private:
+  static std::string num(double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3g", v);
+    return b;
+  }
   // Largest gradient entry in units of tolerance × mean block weight.
   double gradient_units(const Eigen::VectorXd& g) const {
     return (g.size() ? g.cwiseAbs().maxCoeff() : 0.0) / (o_.tolerance * m_.w_mean);
@@ -379,6 +407,48 @@ class Solver {
   Eigen::CholmodSimplicialLLT<SpMat, Eigen::Lower> llt_;
 };
 
+// Path following: the load parameter p grows from `st` towards p_max in increments that double
+// after a converged step and halve after a failed one (a large increment can fail where small
+// ones pass: the friction fixed point's early passes slip more than the converged state), until
+// the increment falls below `min_step(p)`. The failure that ends it is the one nearest the last
+// converged state.
+struct PathEnd {
+  double reached = 0.0;
+  Solver::Outcome failed = Solver::Outcome::Converged;  // Converged: p_max was reached
+  Eigen::VectorXd motion;                               // of the failing step from the last state
+  std::string failure;
+  bool budget = false;                                  // stopped by the step budget
+};
+template <class Load, class MinStep>
+PathEnd follow(Solver& S, State& st, double p_max, double dp, const Load& load, const MinStep& min_step,
+               const ContactOptions& o, const char* phase, int max_steps) {
+  PathEnd end;
+  double p = 0;
+  State trial;
+  Eigen::VectorXd last;
+  for (int steps = 0; p < p_max; ++steps) {
+    if (steps >= max_steps) {
+      end.failed = Solver::Outcome::NotConverged, end.failure = "step budget", end.budget = true;
+      break;
+    }
+    const double q = std::min(p + dp, p_max);
+    const auto out = S.step(st, load(q), trial, last);
+    if (o.progress)
+      o.progress(phase, q, out == Solver::Outcome::Converged ? "holds" : out == Solver::Outcome::Runaway ? "runs away" : "not converged",
+                 S.newton_iterations);
+    if (out == Solver::Outcome::Converged) {
+      p = q, st = std::move(trial), dp *= 2;
+      continue;
+    }
+    end.failed = out, end.motion = last - st.x, end.failure = S.failure;
+    dp = 0.5 * (q - p);
+    if (dp < min_step(p)) break;
+  }
+  end.reached = p;
+  if (p >= p_max) end.failed = Solver::Outcome::Converged, end.budget = false;
+  return end;
+}
+
 }  // namespace
 
 ContactResult solve_contact(const gen::BlockAssembly& as, const std::vector<Interface>& ifs, LoadPattern pattern,
@@ -393,53 +463,34 @@ ContactResult solve_contact(const gen::BlockAssembly& as, const std::vector<Inte
   ContactResult res;
   res.contact_points = static_cast<int>(m.pts.size());
   State st{Eigen::VectorXd::Zero(6 * m.nb), std::vector<Eigen::Vector2d>(m.pts.size(), Eigen::Vector2d::Zero())};
-  Eigen::VectorXd last = st.x;
-  res.status = "stands";
-  for (int k = 1; k <= o.gravity_steps; ++k) {
-    const double s = double(k) / o.gravity_steps;
-    State next;
-    const auto out = S.step(st, S.load(s, LoadPattern::None, -1, 0.0), next, last);
-    if (out != Solver::Outcome::Converged) {
-      res.status = out == Solver::Outcome::Runaway ? "collapses" : "not_converged";
-      res.first_moving = S.most_moving(last - st.x, 8);
-      break;
-    }
-    st = std::move(next);
-    res.gravity_reached = s;
-  }
+  // gravity: steps of 1/gravity_steps, refined down to 1/32 of that before a failure counts
+  const double dg = 1.0 / o.gravity_steps;
+  const PathEnd g = follow(S, st, 1.0, dg, [&](double s) { return S.load(s, LoadPattern::None, -1, 0.0); },
+                           [&](double) { return dg / 32; }, o, "gravity", 1 << 20);
+  res.gravity_reached = g.reached;
+  res.status = g.failed == Solver::Outcome::Converged ? "stands" : g.failed == Solver::Outcome::Runaway ? "collapses" : "not_converged";
+  if (g.failed == Solver::Outcome::NotConverged) res.diagnostic = g.failure;
   res.stands = res.status == "stands";
+  res.first_moving = S.most_moving(res.stands ? st.x : g.motion, 8);
   res.max_displacement_m = S.max_displacement(st.x);
   res.max_displacement_rel = res.max_displacement_m / m.L;
-  if (res.stands) res.first_moving = S.most_moving(st.x, 8);
   S.census(st, res.open_contacts, res.sliding_contacts);
   res.load_status = "not_run";
   if (res.stands && pattern != LoadPattern::None) {
-    // bracket: λ doubles from 1/64 until a step from the settled state fails
-    State lo_state = st, trial;
-    double lo = 0, hi = INFINITY;
-    Eigen::VectorXd hi_motion;
-    for (double lam = 1.0 / 64; lam <= o.max_load_factor * 1.0000001; lam *= 2) {
-      const auto out = S.step(lo_state, S.load(1.0, pattern, load_block, lam), trial, last);
-      if (out == Solver::Outcome::Converged) {
-        lo = lam, lo_state = trial;
-      } else {
-        hi = lam, hi_motion = last - lo_state.x;
-        break;
-      }
-    }
-    if (std::isinf(hi)) {
+    // λ from 1/64 W (or 1/64 of each weight), to a relative precision of 2^-bisections
+    const double rel = std::ldexp(1.0, -o.bisections);
+    const PathEnd l = follow(S, st, o.max_load_factor, 1.0 / 64, [&](double lam) { return S.load(1.0, pattern, load_block, lam); },
+                             [&](double p) { return rel * std::max(p, 1.0 / 64); }, o, "load", o.max_load_steps);
+    res.load_factor = l.reached;
+    if (l.failed == Solver::Outcome::Converged) {
       res.load_status = "unbounded";
-      res.load_factor = lo;
     } else {
-      for (int k = 0; k < o.bisections; ++k) {
-        const double mid = 0.5 * (lo + hi);
-        const auto out = S.step(lo_state, S.load(1.0, pattern, load_block, mid), trial, last);
-        if (out == Solver::Outcome::Converged) lo = mid, lo_state = trial;
-        else hi = mid, hi_motion = last - lo_state.x;
-      }
-      res.load_status = "collapse_load";
-      res.load_factor = lo;
-      res.collapse_blocks = S.most_moving(hi_motion, 8);
+      // the failure nearest the last equilibrium ran away (a mechanism) or did not converge
+      // (then λ is a lower bound)
+      res.load_status = l.budget ? "step_budget" : l.failed == Solver::Outcome::Runaway ? "collapse_load" : "not_converged";
+      if (l.failed == Solver::Outcome::NotConverged)
+        res.diagnostic = "load factor " + std::to_string(l.reached) + " held, then: " + l.failure;
+      res.collapse_blocks = S.most_moving(l.motion, 8);
     }
   }
   res.newton_iterations = S.newton_iterations;

@@ -19,6 +19,7 @@
 // positively homogeneous contact law), only displacements do: `compliance` sets what "small"
 // means, and the verdict is the same for any stiff enough joint.
 #include <Eigen/Core>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -32,7 +33,7 @@ struct ContactOptions {
   /// about compliance × L.
   double compliance = 1e-6;
   double shear_ratio = 0.5;             ///< k_t / k_n
-  int gravity_steps = 8;                ///< gravity ramp 1/N, 2/N, ..., 1
+  int gravity_steps = 8;                ///< gravity ramp in steps of 1/N (halved down to 1/(32 N) before a failure counts)
   double gravity_sign = 1.0;            ///< −1: gravity reversed (a sanity check: must not stand)
   /// Collapse when a block's displacement exceeds this × compliance × L (a mechanism runs away by
   /// ~1e12 × the elastic scale; an elastic state stays at ~1).
@@ -42,13 +43,18 @@ struct ContactOptions {
   int max_fixed_point = 200;            ///< friction-bound passes per load step
   double friction_tolerance = 1e-6;     ///< bound change / largest bound at which the passes stop
   double max_load_factor = 1e3;         ///< λ search bound ("unbounded" when reached)
-  int bisections = 14;                  ///< of the collapse load after it is bracketed
+  /// Called after each load step: phase ("gravity" / "load"), load parameter tried (fraction of
+  /// gravity or λ), outcome ("holds", "runs away", "not converged"), Newton steps so far.
+  std::function<void(const char*, double, const char*, int)> progress;
+  int max_load_steps = 40;              ///< load steps of the λ search (then λ is a lower bound: "step_budget")
+  int bisections = 14;                  ///< collapse load to 2^-bisections relative (increments halved until then)
 };
 
 struct ContactResult {
   /// "stands" (full gravity, converged, small displacements), "collapses" (a mechanism under
   /// self-weight), "not_converged" (the friction fixed point or Newton did not settle)
   std::string status;
+  std::string diagnostic;               ///< not_converged: which iteration stopped, with its figures
   bool stands = false;
   double gravity_reached = 0.0;         ///< fraction of gravity at the last converged step
   double max_displacement_m = 0.0;      ///< at the last converged state
@@ -56,7 +62,10 @@ struct ContactResult {
   /// Blocks moving most in the failing (or last) step, largest first (up to 8).
   std::vector<int> first_moving;
   // load factor (PointLoad / Horizontal only, when it stands)
-  std::string load_status;              ///< "collapse_load", "unbounded", "not_run"
+  /// "collapse_load" (the smallest failing λ is a mechanism), "not_converged" (it did not
+  /// converge: load_factor is a lower bound, see diagnostic), "step_budget" (max_load_steps
+  /// spent while λ still grew: a lower bound), "unbounded", "not_run"
+  std::string load_status;
   double load_factor = 0.0;             ///< largest λ with a converged equilibrium
   std::vector<int> collapse_blocks;     ///< moving most at the first failing λ
   int contact_points = 0, open_contacts = 0, sliding_contacts = 0;  ///< at the last converged state
@@ -65,8 +74,9 @@ struct ContactResult {
 };
 
 /// The verdict under self-weight (ramped), then (PointLoad / Horizontal) the largest load factor
-/// λ reached by growing the load from the settled state (bracketing, then bisection on restarts
-/// from the last converged state).
+/// λ reached by growing the load from the settled state: path following with increments that
+/// double after a converged step and halve after a failed one, so that the failure that decides
+/// is a small increment from an equilibrium.
 /// \throws InvalidInput for an assembly the LP would refuse (no blocks, no support contact).
 ContactResult solve_contact(const gen::BlockAssembly& a, const std::vector<Interface>& interfaces, LoadPattern pattern,
                             int load_block = -1, const ContactOptions& options = {});

@@ -7,6 +7,8 @@
 #include <chrono>
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <set>
 #include <stdexcept>
 #include "generator/core/errors.h"
 
@@ -18,26 +20,104 @@ struct Face {
   std::vector<Eigen::Vector3d> poly;
 };
 
-std::vector<Face> faces_of(const gen::Block& b, double planar_tol) {
-  std::vector<Face> out;
-  for (const auto& f : b.faces) {
-    Face F;
-    Eigen::Vector3d n = Eigen::Vector3d::Zero(), c = Eigen::Vector3d::Zero();
-    for (size_t k = 0; k < f.size(); ++k) {
-      const Eigen::Vector3d p = b.vertices.row(f[k]), q = b.vertices.row(f[(k + 1) % f.size()]);
-      n += p.cross(q);
-      c += p;
-      F.poly.push_back(p);
-    }
-    if (n.norm() <= 0) throw InvalidInput("degenerate face (zero area)");
-    F.n = n.normalized();
-    F.c = c / static_cast<double>(f.size());
-    for (const auto& p : F.poly)
-      if (std::abs(F.n.dot(p - F.c)) > planar_tol)
-        throw InvalidInput("a face is not planar (a vertex lies " + std::to_string(std::abs(F.n.dot(p - F.c))) +
-                                    " m off its plane)");
-    out.push_back(std::move(F));
+Face make_face(const std::vector<Eigen::Vector3d>& poly) {
+  Face F;
+  Eigen::Vector3d n = Eigen::Vector3d::Zero(), c = Eigen::Vector3d::Zero();
+  for (size_t k = 0; k < poly.size(); ++k) n += poly[k].cross(poly[(k + 1) % poly.size()]), c += poly[k];
+  if (n.norm() <= 0) throw InvalidInput("degenerate face (zero area)");
+  F.n = n.normalized();
+  F.c = c / static_cast<double>(poly.size());
+  F.poly = poly;
+  return F;
+}
+
+double off_plane(const Face& F) {
+  double d = 0;
+  for (const auto& p : F.poly) d = std::max(d, std::abs(F.n.dot(p - F.c)));
+  return d;
+}
+
+bool convex_polygon(const Face& F) {
+  const size_t n = F.poly.size();
+  for (size_t k = 0; k < n; ++k) {
+    const Eigen::Vector3d a = F.poly[k], b = F.poly[(k + 1) % n], c = F.poly[(k + 2) % n];
+    if ((b - a).cross(c - b).dot(F.n) < -1e-12 * (b - a).norm() * (c - b).norm()) return false;
   }
+  return true;
+}
+
+// Faces of a block as planar convex polygons. Edge-adjacent faces in one plane (within
+// planar_tol; e.g. the two triangles of a planar side quad of a generated block) are merged into
+// one polygon when their union is convex, so that an interface is one contact polygon.
+std::vector<Face> faces_of(const gen::Block& b, double planar_tol) {
+  std::vector<Face> faces;
+  for (const auto& f : b.faces) {
+    std::vector<Eigen::Vector3d> poly;
+    for (int v : f) poly.push_back(b.vertices.row(v).transpose());
+    faces.push_back(make_face(poly));
+    if (off_plane(faces.back()) > planar_tol)
+      throw InvalidInput("a face is not planar (a vertex lies " + std::to_string(off_plane(faces.back())) + " m off its plane)");
+  }
+  // union-find over faces sharing an edge in one plane
+  std::vector<int> parent(b.faces.size());
+  for (size_t i = 0; i < parent.size(); ++i) parent[i] = static_cast<int>(i);
+  auto root = [&](int i) {
+    while (parent[size_t(i)] != i) i = parent[size_t(i)] = parent[size_t(parent[size_t(i)])];
+    return i;
+  };
+  std::map<std::pair<int, int>, int> edge_face;
+  for (size_t fi = 0; fi < b.faces.size(); ++fi) {
+    const auto& f = b.faces[fi];
+    for (size_t k = 0; k < f.size(); ++k) {
+      const int u = f[k], v = f[(k + 1) % f.size()];
+      const auto it = edge_face.find({v, u});  // the neighbour traverses it the other way
+      if (it != edge_face.end()) {
+        const Face &A = faces[fi], &B = faces[size_t(it->second)];
+        bool same = A.n.dot(B.n) > 1 - 1e-9;
+        for (const auto& p : B.poly) same = same && std::abs(A.n.dot(p - A.c)) <= planar_tol;
+        if (same) parent[size_t(root(int(fi)))] = root(it->second);
+      }
+      edge_face[{u, v}] = static_cast<int>(fi);
+    }
+  }
+  std::map<int, std::vector<int>> groups;
+  for (size_t fi = 0; fi < b.faces.size(); ++fi) groups[root(int(fi))].push_back(int(fi));
+  std::vector<Face> out;
+  for (const auto& [r, members] : groups) {
+    if (members.size() > 1) {
+      // boundary loop: directed edges whose reverse is not in the group
+      std::set<std::pair<int, int>> dir;
+      for (int fi : members)
+        for (size_t k = 0; k < b.faces[size_t(fi)].size(); ++k)
+          dir.insert({b.faces[size_t(fi)][k], b.faces[size_t(fi)][(k + 1) % b.faces[size_t(fi)].size()]});
+      std::map<int, int> next;
+      bool simple = true;
+      for (const auto& [u, v] : dir)
+        if (!dir.count({v, u})) simple = simple && next.emplace(u, v).second;
+      std::vector<Eigen::Vector3d> loop;
+      if (simple && !next.empty()) {
+        int v = next.begin()->first;
+        for (size_t guard = 0; guard <= next.size(); ++guard) {
+          loop.push_back(b.vertices.row(v).transpose());
+          const auto it = next.find(v);
+          if (it == next.end()) { simple = false; break; }
+          v = it->second;
+          if (v == next.begin()->first) break;
+        }
+        simple = simple && loop.size() == next.size();
+      }
+      if (simple && loop.size() >= 3) {
+        Face merged = make_face(loop);
+        if (convex_polygon(merged)) {
+          out.push_back(std::move(merged));
+          continue;
+        }
+      }
+    }
+    for (int fi : members) out.push_back(faces[size_t(fi)]);
+  }
+  for (const Face& F : out)
+    if (!convex_polygon(F)) throw InvalidInput("a face is not a convex polygon");
   return out;
 }
 
@@ -84,8 +164,6 @@ std::vector<Interface> find_interfaces(const gen::BlockAssembly& as, double tol)
   std::vector<std::vector<Face>> faces;
   std::vector<Box> boxes;
   for (size_t i = 0; i < bodies.size(); ++i) {
-    if (i < as.blocks.size() && !gen::is_convex(*bodies[i], 1e-6))
-      throw InvalidInput("block " + std::to_string(i) + " is not convex");
     try {
       faces.push_back(faces_of(*bodies[i], std::max(dist, 1e-9 * L)));
     } catch (const InvalidInput& e) {
@@ -189,9 +267,9 @@ RbeLp column_layout(const std::vector<Interface>& ifs, int pyramid_sides) {
 }
 
 // Σ F + λ P = -G = +w ẑ; Σ M = 0, per block (in force units `unit`).
-void equilibrium_rows(RbeLp& lp, const BlockWeights& w, double unit) {
+void equilibrium_rows(RbeLp& lp, const BlockWeights& w, double unit, double gravity_sign) {
   for (double wi : w.weight) {
-    const double rhs[6] = {0, 0, wi / unit, 0, 0, 0};
+    const double rhs[6] = {0, 0, gravity_sign * wi / unit, 0, 0, 0};
     for (double v : rhs) lp.rlo.push_back(v), lp.rhi.push_back(v);
   }
   lp.nrow = 6 * static_cast<int>(w.weight.size());
@@ -353,7 +431,7 @@ RbeResult solve_rbe(const gen::BlockAssembly& as, const std::vector<Interface>& 
   }
   const double unit = w.total / nb;  // force unit: the mean block weight (rows of order 1)
   RbeLp lp = column_layout(ifs, o.pyramid_sides);
-  equilibrium_rows(lp, w, unit);
+  equilibrium_rows(lp, w, unit, o.gravity_sign);
   friction_pyramid_columns(lp, ifs, w, as.friction, L);
   load_column(lp, pattern, load_block, w, unit);
   bounds_and_objective(lp, ifs, pattern, o.max_load_factor);

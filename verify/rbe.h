@@ -24,7 +24,10 @@ struct Interface {
 
 /// Interfaces from the block solids: pairs of coplanar faces with opposite normals (within
 /// `tol` x the assembly's characteristic length) whose polygons overlap (convex clipping).
-/// \throws std::invalid_argument for degenerate faces or non-convex blocks.
+/// Blocks need not be convex (generated blocks have curved caps); their faces must be planar
+/// convex polygons, and edge-adjacent faces in one plane are merged first (a generated block's
+/// planar side quad, stored as two triangles, is one contact polygon).
+/// \throws std::invalid_argument for degenerate, non-planar or non-convex faces.
 std::vector<Interface> find_interfaces(const gen::BlockAssembly& a, double tol = 1e-6);
 
 enum class LoadPattern {
@@ -37,6 +40,7 @@ struct RbeOptions {
   int pyramid_sides = 8;            // edges of the friction pyramid, on the Coulomb cone (inscribed)
   double max_load_factor = 1e3;     // bound on λ (reported as "unbounded" when reached)
   double limit_tolerance = 1e-7;    // relative: vertex force ~ 0 (hinge) / friction at its limit
+  double gravity_sign = 1.0;        // -1: gravity reversed (a sanity check; see contact.h)
 };
 
 struct InterfaceForce {

@@ -69,14 +69,14 @@ void courses(const std::vector<std::vector<int>>& blocks, const std::vector<char
 }  // namespace
 
 std::vector<BlockInfo> block_info(const Eigen::MatrixX3d& points, const Eigen::MatrixX3d& normals,
-                                  const std::vector<char>& point_supported, const std::vector<std::vector<int>>& blocks,
+                                  const Eigen::MatrixX3d& axes, const std::vector<char>& point_supported, const std::vector<std::vector<int>>& blocks,
                                   const std::vector<char>& on_open, bool any_open, double thickness) {
   std::vector<BlockInfo> info(blocks.size());
   for (size_t b = 0; b < blocks.size(); ++b) {
     info[b].id = int(b);
     info[b].polygon = blocks[b];
   }
-  const ShellOffset shell{points, normals, 0.5 * thickness};
+  const ShellOffset shell{points, normals, axes, 0.5 * thickness};
   adjacency(shell, point_supported, blocks, blocks_of_edges(blocks), info);
   courses(blocks, any_open ? on_open : point_supported, info);
   return info;

@@ -10,13 +10,13 @@ namespace masonry::gen {
 
 /// BlockInfo of each block polygon of `blocks` (ids into `points`): id, polygon, neighbours
 /// (ascending) with their interface areas (the shared side quad between S ± thickness/2 along
-/// the vertex `normals`, as two triangles), `supported` (an edge with both ends in
+/// the joint `axes` (ShellOffset), as two triangles), `supported` (an edge with both ends in
 /// `point_supported`, or a supported vertex off the pattern's boundary: a pillar) and
 /// `course` (breadth-first layer from the blocks touching `on_open` vertices when `any_open`,
 /// else from the blocks touching a supported vertex; unreachable blocks get 0). Mass,
 /// concavity and convexity are left for the solids.
 std::vector<BlockInfo> block_info(const Eigen::MatrixX3d& points, const Eigen::MatrixX3d& normals,
-                                  const std::vector<char>& point_supported, const std::vector<std::vector<int>>& blocks,
+                                  const Eigen::MatrixX3d& axes, const std::vector<char>& point_supported, const std::vector<std::vector<int>>& blocks,
                                   const std::vector<char>& on_open, bool any_open, double thickness);
 
 /// The pattern's open boundary edges (pattern vertex pairs, in (min, max) order): boundary edges

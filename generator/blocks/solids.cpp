@@ -122,7 +122,7 @@ void build_solids(ShellBlocks& T, const HeightField& surface, double thickness, 
   T.checks.resize(nb);
   T.layout.resize(nb);
   T.thickness = thickness;
-  const ShellOffset shell{T.points, T.normals, 0.5 * thickness};
+  const ShellOffset shell{T.points, T.normals, T.axes, 0.5 * thickness};
   for (size_t b = 0; b < nb; ++b) {
     BlockInfo& inf = T.info[b];
     ShellSolid s = extrude_block(shell, inf.polygon, surface, length_scale);

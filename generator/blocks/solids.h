@@ -1,7 +1,8 @@
 #pragma once
 // Solid blocks of the staggered pattern (paper §6): each block polygon lifted to S and extruded
-// ± thickness/2 along the vertex normals of S; side faces of neighbouring blocks use the same
-// points and the same diagonal, so interfaces coincide exactly. The vertex layout and face roles
+// ± thickness/2 along the joint axes of its corners (joint_axes.h: planar side faces; the
+// paper's vertex normals when planar joints are off); side faces of neighbouring blocks use the
+// same points and the same diagonal, so interfaces coincide exactly. The vertex layout and face roles
 // of every solid are explicit (ShellBlockLayout, generator/core/shell_blocks.h). CGAL checks of
 // the solids are in solid_check_cgal.cpp.
 #include <Eigen/Core>
@@ -13,13 +14,18 @@
 
 namespace masonry::gen {
 
-/// The offsets S ± t/2 of the pattern vertices along their unit normals.
+/// The block corners of the pattern vertices: on each vertex's joint axis (joint_axes.h; the
+/// normal itself without planar joints), at ± t/2 from S measured along the normal.
 struct ShellOffset {
   const Eigen::MatrixX3d& points;   ///< pattern vertices on S (#P x 3)
   const Eigen::MatrixX3d& normals;  ///< unit vertex normals (#P x 3)
+  const Eigen::MatrixX3d& axes;     ///< unit joint axes, axes·normals > 0 (#P x 3)
   double half_thickness = 0.0;      ///< t/2 [m]
-  Eigen::Vector3d top(int v) const { return Eigen::Vector3d(points.row(v) + half_thickness * normals.row(v)); }
-  Eigen::Vector3d bot(int v) const { return Eigen::Vector3d(points.row(v) - half_thickness * normals.row(v)); }
+  Eigen::Vector3d offset(int v) const {
+    return Eigen::Vector3d(axes.row(v) * (half_thickness / axes.row(v).dot(normals.row(v))));
+  }
+  Eigen::Vector3d top(int v) const { return Eigen::Vector3d(points.row(v).transpose() + offset(v)); }
+  Eigen::Vector3d bot(int v) const { return Eigen::Vector3d(points.row(v).transpose() - offset(v)); }
 };
 
 struct ShellSolid {

@@ -1,6 +1,8 @@
 #include "generator/blocks/tessellation.h"
 
 #include <algorithm>
+#include <array>
+#include <set>
 #include <chrono>
 #include <cmath>
 
@@ -132,6 +134,34 @@ std::vector<std::vector<int>> block_pattern(ShellBlocks& T, const MeshEdges& me,
   return blocks;
 }
 
+// The joint axes of the pattern (planar side faces) or the normals, and the twist of every side
+// quad over t.
+void joint_axes_of(ShellBlocks& T, const std::vector<std::vector<int>>& blocks, bool planar) {
+  const auto t0 = Clock::now();
+  std::set<std::array<int, 2>> unique;
+  for (const auto& f : blocks)
+    for (size_t k = 0; k < f.size(); ++k) unique.insert({std::min(f[k], f[(k + 1) % f.size()]), std::max(f[k], f[(k + 1) % f.size()])});
+  const std::vector<std::array<int, 2>> edges(unique.begin(), unique.end());
+  if (planar) {
+    const JointAxesResult ja = joint_axes(T.points, T.normals, edges);
+    T.axes = ja.axes;
+    T.metrics.joint_axis_deviation_deg = ja.max_deviation_deg;
+    T.metrics.joint_lean_deg = ja.max_lean_deg;
+  } else {
+    T.axes = T.normals;
+  }
+  const ShellOffset shell{T.points, T.normals, T.axes, 0.5 * T.thickness};
+  std::vector<double> twist;
+  for (const auto& e : edges)
+    twist.push_back(side_quad_twist(shell.bot(e[0]), shell.bot(e[1]), shell.top(e[1]), shell.top(e[0])) / T.thickness);
+  std::sort(twist.begin(), twist.end());
+  if (!twist.empty()) {
+    T.metrics.joint_twist_max = twist.back();
+    T.metrics.joint_twist_p95 = twist[std::min(twist.size() - 1, size_t(0.95 * double(twist.size())))];
+  }
+  T.metrics.time_joint_axes_s = since(t0);
+}
+
 void count_blocks(TessellationMetrics& m, const std::vector<std::vector<int>>& blocks) {
   m.blocks = int(blocks.size());
   for (const auto& f : blocks) {
@@ -146,6 +176,7 @@ ShellBlocks tessellate(const Domain& domain, const HeightField& surface, const s
                         const TessellationOptions& o, const std::string& where) {
   const auto t0 = Clock::now();
   ShellBlocks T;
+  T.thickness = o.thickness;
   const BlockSize size = block_size(domain, o, where);
   // --- Q: quad-dominant remesh at block resolution, lifted onto S -------------------------
   const auto tq = Clock::now();
@@ -161,7 +192,8 @@ ShellBlocks tessellate(const Domain& domain, const HeightField& surface, const s
   // --- the staggered pattern and its blocks -------------------------------------------------
   const std::vector<std::vector<int>> blocks = block_pattern(T, me, score, F.dir, o);
   count_blocks(T.metrics, blocks);
-  T.info = block_info(T.points, T.normals, T.point_supported, blocks, me.on_open, F.any_open, o.thickness);
+  joint_axes_of(T, blocks, o.planar_joints);
+  T.info = block_info(T.points, T.normals, T.axes, T.point_supported, blocks, me.on_open, F.any_open, o.thickness);
   T.open_edge_points = open_edge_points(T.point_supported, blocks, me.on_open);
   T.metrics.time_pattern_s = since(tp);
   // --- solids -----------------------------------------------------------------------------

@@ -5,9 +5,10 @@
 // the open edges; s(e) = |eᵀF(e)| (Eq. 21); the 2-colouring of the graph G whose nodes are the
 // edges of Q (per face: its two lowest-score edges; per vertex: its two lowest-score edges),
 // by breadth-first search; the first colour's edges are removed → hexagon-dominant, staggered.
-// Solids: each block polygon lifted to S and extruded ± thickness/2 along the vertex normals
-// of S; side faces of neighbouring blocks use the same points and the same diagonal, so
-// interfaces coincide exactly.
+// Solids: each block polygon lifted to S and extruded ± thickness/2 (along the normals of S)
+// with its corners on the joint axes (joint_axes.h), so that every side face is a planar quad;
+// side faces of neighbouring blocks use the same points and the same diagonal, so interfaces
+// coincide exactly.
 // The steps of tessellate() are declared in quad_mesh.h, course_field.h, stagger.h, polygons.h,
 // block_info.h and solids.h (stagger.h and solids.h are included here for this header's users).
 #include <Eigen/Core>
@@ -17,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "generator/blocks/joint_axes.h"
 #include "generator/blocks/solids.h"
 #include "generator/blocks/stagger.h"
 #include "generator/core/block.h"
@@ -34,6 +36,9 @@ struct TessellationOptions {
   double thickness = 0.05;    ///< shell thickness t [m]; blocks span ±t/2 along the normals
   int domain_vertices = 10000;
   FlowOptions heuristics;     ///< same heuristics as the form diagram (§6 "Initial quad mesh")
+  /// Planar joints (joint_axes.h): corners on axes chosen so that every side face is planar;
+  /// false: along the vertex normals as in the paper (side quads twist).
+  bool planar_joints = true;
   double convex_tolerance = 0.05;  ///< concavity depth / block diameter above which a block is flagged
   double form_spacing = 0.0;  ///< edge length of the form diagram [m] (0 = unknown): a lower bound of `size`
   // Pattern heuristics (the defaults are those the bundled scenes were made with); d is the

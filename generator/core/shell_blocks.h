@@ -45,6 +45,12 @@ struct TessellationMetrics {
   int invalid_solids = 0;
   double volume_sum = 0.0, shell_volume = 0.0;  ///< Σ block volumes; area(S) × t
   double min_radius_of_curvature = 0.0;
+  /// Joint planarity: twist of each side quad (distance of a corner from the plane of the
+  /// other three) over t, max and 95th percentile over the pattern edges; largest angle between
+  /// a joint axis and its normal [deg]; largest lean of a joint plane away from the plane of its
+  /// edge and mean normal [deg] (joint_axes.h).
+  double joint_twist_max = 0.0, joint_twist_p95 = 0.0, joint_axis_deviation_deg = 0.0, joint_lean_deg = 0.0;
+  double time_joint_axes_s = 0.0;
   double time_quad_mesh_s = 0.0, time_pattern_s = 0.0, time_solids_s = 0.0, time_total_s = 0.0;
 };
 
@@ -67,6 +73,10 @@ struct ShellBlockLayout {
 struct ShellBlocks {
   Eigen::MatrixX3d points;               ///< pattern vertices on S (#P x 3)
   Eigen::MatrixX3d normals;              ///< unit vertex normals of S (#P x 3)
+  /// Unit joint axes (#P x 3): every block meeting at a pattern vertex has its corner on this
+  /// line; the two axes of a pattern edge are coplanar with it, so side faces are planar
+  /// (generator/blocks/joint_axes.h). Equal to `normals` with planar joints off.
+  Eigen::MatrixX3d axes;
   std::vector<char> point_supported;     ///< #P
   std::vector<std::vector<int>> quads;   ///< Q's faces (for pictures)
   std::vector<std::array<int, 2>> removed;  ///< removed edges of Q
@@ -75,7 +85,7 @@ struct ShellBlocks {
   std::vector<SolidCheck> checks;        ///< #B
   std::vector<std::vector<int>> open_edge_points;  ///< open-boundary chains (pattern vertex ids)
   std::vector<ShellBlockLayout> layout;  ///< #B: vertex rows and face roles of each solid
-  double thickness = 0.0;                 ///< shell thickness t [m] (solids span ± t/2 along the normals)
+  double thickness = 0.0;                 ///< shell thickness t [m] (corners at ± t/2 from S along the normals, on the axes)
   TessellationMetrics metrics;
 };
 

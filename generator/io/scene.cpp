@@ -34,7 +34,7 @@ const JsonReader::Schema& schema() {
        {"vertices", "tolerance", "domain_vertices", "heuristics", "crease_angle_deg", "alpha", "omega",
         "anticlastic_threshold", "mbo_iterations", "miq_refine"}},
       {"/form_diagram/generate/heuristics", {"open_edges", "creases", "anticlastic"}},
-      {"/blocks", {"count", "size", "thickness", "print_scale", "domain_vertices"}},
+      {"/blocks", {"count", "size", "thickness", "print_scale", "domain_vertices", "planar_joints"}},
       {"/fit",
        {"max_angle_deg", "beta", "reciprocal_method", "reciprocal_max_iterations", "anderson_depth", "max_iterations",
         "relative_tolerance", "patience", "move_form", "min_force_density_rel", "hausdorff_refine", "descent",
@@ -350,6 +350,7 @@ void read_blocks(const Json& j, const Reader& r, Scene& sc) {
     if (b.contains("thickness")) bo.thickness = r.positive(b["thickness"], "/blocks/thickness"), thickness_set = true;
     if (b.contains("print_scale")) sc.print_scale = r.positive(b["print_scale"], "/blocks/print_scale");
     bo.domain_vertices = r.integer(b, "domain_vertices", "/blocks", bo.domain_vertices, 100, 5000000);
+    bo.planar_joints = r.boolean(b, "planar_joints", "/blocks", bo.planar_joints);
   }
   if (!thickness_set) bo.thickness = sc.material.thickness_m;
   else if (bo.thickness != sc.material.thickness_m)

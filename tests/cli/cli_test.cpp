@@ -264,6 +264,36 @@ TEST(Verify, ArchVerdictsAndLoadFactor) {
             masonry::kExitInvalidInput);
 }
 
+// A target scene: the pipeline to blocks, then both static verdicts on the generated blocks.
+// Planar joints make every shared side face one contact polygon: no block is left without an
+// interface, the LP finds an equilibrium, the contact model stands under self-weight and falls
+// with gravity reversed (its sanity check), and the twisted joints of the paper's normals are
+// refused up front.
+TEST(Verify, TargetSceneGetsBothStaticVerdictsOnItsGeneratedBlocks) {
+  const std::string scene = masonry::test::data_path("scenes/base.json");
+  const fs::path out = fresh_dir("verify-target");
+  const std::string small = " -q --set blocks.count=40 --set blocks.thickness=0.08";
+  const RunResult r = run("verify " + scene + " --out " + out.string() + small);
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto rep = nlohmann::json::parse(slurp(out / "report.json"));
+  EXPECT_EQ(rep["command"], "verify");
+  EXPECT_LT(rep["tessellation"]["joint_twist_max"].get<double>(), 1e-9);
+  const auto& st = rep["static"];
+  ASSERT_FALSE(st.contains("error")) << st["error"];
+  EXPECT_TRUE(st["isolated_blocks"].empty());
+  EXPECT_GE(st["interfaces"].get<int>(), rep["blocks"].get<int>()) << "a dome's blocks touch several neighbours each";
+  EXPECT_TRUE(rep["static_equilibrium"].get<bool>());
+  EXPECT_TRUE(rep["contact_stands"].get<bool>()) << st["contact"]["status"] << " " << st["contact"]["diagnostic"];
+  EXPECT_EQ(st["contact_reversed_gravity"]["status"], "collapses");
+  EXPECT_EQ(st["sanity"], "ok");
+  EXPECT_LT(st["contact"]["max_displacement_rel"].get<double>(), 1e-3);
+  const fs::path twisted = fresh_dir("verify-twisted");
+  const RunResult t = run("verify " + scene + " --out " + twisted.string() + small + " --set blocks.planar_joints=false");
+  EXPECT_EQ(t.code, masonry::kExitInvalidInput);
+  EXPECT_NE(t.output.find("/blocks/planar_joints"), std::string::npos) << t.output;
+  EXPECT_FALSE(fs::exists(twisted));
+}
+
 TEST(Run, AssemblySceneGivesBothVerdicts) {
   const fs::path out = fresh_dir("run-arch");
   const RunResult r = run("run " + masonry::test::scene_path("arch.json") + " --out " + out.string() +

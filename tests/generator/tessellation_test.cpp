@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <functional>
 #include <map>
 #include <set>
 
@@ -321,7 +322,7 @@ TEST(BlockInfo, StripHasCoursesFromTheOpenEdgeAndThicknessWideInterfaces) {
   open[0] = open[1] = 1;
   sup[8] = sup[9] = 1;
   const double t = 0.07;
-  const std::vector<BlockInfo> info = block_info(P, N, sup, blocks, open, true, t);
+  const std::vector<BlockInfo> info = block_info(P, N, N, sup, blocks, open, true, t);
   ASSERT_EQ(info.size(), 4u);
   for (int b = 0; b < 4; ++b) {
     EXPECT_EQ(info[size_t(b)].course, b);
@@ -331,7 +332,7 @@ TEST(BlockInfo, StripHasCoursesFromTheOpenEdgeAndThicknessWideInterfaces) {
   }
   EXPECT_EQ(info[1].neighbours, (std::vector<int>{0, 2}));
   // Without open edges the courses count from the supports.
-  const std::vector<BlockInfo> closed = block_info(P, N, sup, blocks, open, false, t);
+  const std::vector<BlockInfo> closed = block_info(P, N, N, sup, blocks, open, false, t);
   for (int b = 0; b < 4; ++b) EXPECT_EQ(closed[size_t(b)].course, 3 - b);
   EXPECT_EQ(open_edge_points(sup, blocks, open), (std::vector<std::vector<int>>{{0, 1}}));
 }
@@ -343,7 +344,7 @@ TEST(Solids, PrismsHaveBaseAreaTimesThicknessAlongTheNormal) {
   const Eigen::MatrixX3d P = plan_points({{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}}, 0.7);
   Eigen::MatrixX3d N(6, 3);
   for (int i = 0; i < 6; ++i) N.row(i) << std::sin(a), 0, std::cos(a);
-  const ShellOffset shell{P, N, 0.5 * t};
+  const ShellOffset shell{P, N, N, 0.5 * t};
   const ShellSolid sq = extrude_block(shell, {0, 1, 2, 3, 4, 5}, *S, 1.0);  // the L: not star-shaped
   EXPECT_EQ(sq.layout.corners, 6);
   // Its centre, the reflex corner (1, 1) moved along the tilted normal, is outside its kernel.
@@ -355,7 +356,7 @@ TEST(Solids, PrismsHaveBaseAreaTimesThicknessAlongTheNormal) {
   EXPECT_TRUE(check_solid(sq.solid).ok());
   const Eigen::MatrixX3d Q = plan_points({{0, 0}, {1, 0}, {1, 1}, {0, 1}}, 0.7);
   const Eigen::MatrixX3d N4 = N.topRows(4);
-  const ShellOffset flat{Q, N4, 0.5 * t};
+  const ShellOffset flat{Q, N4, N4, 0.5 * t};
   const ShellSolid box = extrude_block(flat, {0, 1, 2, 3}, *S, 1.0);
   EXPECT_EQ(box.layout.extrados_centre, 8);
   EXPECT_EQ(box.layout.intrados_centre, 9);
@@ -518,8 +519,74 @@ TEST(ShellBlocks, EveryBundledTargetSceneGivesValidNonOverlappingBlocks) {
         ++pairs;
       }
     EXPECT_GT(pairs, 10) << name;
-    std::printf("%-22s %d blocks, %d hexagons, volume ratio %.4f, chain %d (quads %d)\n", name, t.metrics.blocks,
+    // planar joints, measured on the solids themselves: every side quad's fourth corner lies in
+    // the plane of the other three (the paper's normals twist them by up to 0.35 t)
+    double twist = 0;
+    for (size_t b = 0; b < t.solids.size(); ++b) {
+      const int k = t.layout[b].corners;
+      const auto& V = t.solids[b].vertices;
+      for (int i = 0; i < k; ++i) {
+        const int j = (i + 1) % k;
+        const Eigen::Vector3d bi = V.row(k + i), bj = V.row(k + j), tj = V.row(j), ti = V.row(i);
+        const Eigen::Vector3d n = (bj - bi).cross(tj - bi).normalized();
+        twist = std::max(twist, std::abs(n.dot(ti - bi)) / o.thickness);
+      }
+    }
+    EXPECT_LT(twist, 1e-9) << name;
+    EXPECT_NEAR(t.metrics.joint_twist_max, twist, 1e-9) << name;
+    std::printf("%-22s %d blocks, %d hexagons, volume ratio %.4f, chain %d (quads %d), joint twist %.2g t, axes off normals <= %.1f deg\n", name, t.metrics.blocks,
                 t.metrics.hexagons, t.metrics.volume_sum / t.metrics.shell_volume, t.metrics.max_sliding_chain,
-                t.metrics.max_sliding_chain_quads);
+                t.metrics.max_sliding_chain_quads, twist, t.metrics.joint_axis_deviation_deg);
+  }
+}
+
+// Joint axes against differential geometry, on running-bond brick patterns (courses along u,
+// head joints at alternate vertices): along the lines of curvature of a surface the normals form
+// developables (Monge), so courses and head joints on a sphere's parallels and meridians need no
+// correction — the axes stay the normals. Along the rulings of a hyperbolic paraboloid z = xy the
+// normals twist (the rulings are asymptotic lines): the axes must move off the normals to make
+// every edge's two axes coplanar with it, and do so exactly.
+TEST(JointAxes, CurvatureLinesKeepTheNormalsTwistedNetsAreCorrected) {
+  auto grid = [](int n, const std::function<Eigen::Vector3d(double, double)>& f, const std::function<Eigen::Vector3d(double, double)>& nf,
+                 Eigen::MatrixX3d& P, Eigen::MatrixX3d& N, std::vector<std::array<int, 2>>& E) {
+    P.resize((n + 1) * (n + 1), 3);
+    N.resize(P.rows(), 3);
+    for (int i = 0; i <= n; ++i)
+      for (int j = 0; j <= n; ++j) {
+        const double u = double(i) / n, v = double(j) / n;
+        P.row(i * (n + 1) + j) = f(u, v).transpose();
+        N.row(i * (n + 1) + j) = nf(u, v).normalized().transpose();
+        // running bond: every course line (along u), head joints (along v) at alternate vertices
+        if (i < n) E.push_back({i * (n + 1) + j, (i + 1) * (n + 1) + j});
+        if (j < n && (i + j) % 2 == 0) E.push_back({i * (n + 1) + j, i * (n + 1) + j + 1});
+      }
+  };
+  Eigen::MatrixX3d P, N;
+  std::vector<std::array<int, 2>> E;
+  auto sphere = [](double u, double v) {  // longitude u, latitude v on a cap
+    const double lon = 0.2 + 1.0 * u, lat = 0.3 + 0.8 * v;
+    return Eigen::Vector3d(std::cos(lat) * std::cos(lon), std::cos(lat) * std::sin(lon), std::sin(lat));
+  };
+  grid(8, sphere, sphere, P, N, E);
+  const JointAxesResult s = joint_axes(P, N, E);
+  EXPECT_LT(s.max_residual, 1e-12);
+  EXPECT_LT(s.max_deviation_deg, 1e-6);
+  Eigen::MatrixX3d Q, M;
+  std::vector<std::array<int, 2>> F;
+  grid(8, [](double u, double v) { return Eigen::Vector3d(u, v, u * v); },
+       [](double u, double v) { return Eigen::Vector3d(-v, -u, 1.0); }, Q, M, F);
+  double twist0 = 0;  // the normals' own twist along the rulings
+  for (const auto& e : F) {
+    const Eigen::Vector3d a = M.row(e[0]), b = M.row(e[1]), d = (Q.row(e[1]) - Q.row(e[0])).normalized();
+    twist0 = std::max(twist0, std::abs(a.cross(b).dot(d)));
+  }
+  EXPECT_GT(twist0, 0.05);
+  const JointAxesResult h = joint_axes(Q, M, F);
+  EXPECT_LT(h.max_residual, 1e-11);
+  EXPECT_GT(h.max_deviation_deg, 0.1);
+  EXPECT_LT(h.max_deviation_deg, 45.0);
+  for (const auto& e : F) {  // the result checked on its own terms
+    const Eigen::Vector3d a = h.axes.row(e[0]), b = h.axes.row(e[1]), d = (Q.row(e[1]) - Q.row(e[0])).normalized();
+    EXPECT_LT(std::abs(a.cross(b).dot(d)), 1e-11);
   }
 }

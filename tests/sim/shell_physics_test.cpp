@@ -48,7 +48,10 @@ TEST(ShellLayout, FaceRolesPartitionEveryBlockAndCornersAreThicknessApart) {
     for (int i = 0; i < lay.corners; ++i) {
       const int v = t.info[b].polygon[size_t(i)];
       const Eigen::Vector3d top = blk.vertices.row(lay.extrados_corner(i)), bot = blk.vertices.row(lay.intrados_corner(i));
-      EXPECT_NEAR((top - bot).norm(), t.thickness, 1e-12) << b;
+      // on the joint axis, thickness t measured along the normal of S
+      const Eigen::Vector3d axis = t.axes.row(v).transpose(), n = t.normals.row(v).transpose();
+      EXPECT_NEAR((top - bot).dot(n), t.thickness, 1e-12) << b;
+      EXPECT_NEAR((top - bot).cross(axis).norm(), 0.0, 1e-12) << b;
       const Eigen::Vector3d mid = 0.5 * (top + bot);
       EXPECT_NEAR((mid - t.points.row(v).transpose()).norm(), 0.0, 1e-12) << "corners straddle S";
       EXPECT_GT((top - bot).dot(t.normals.row(v).transpose()), 0.0) << "extrados on the outside";

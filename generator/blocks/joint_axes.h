@@ -1,0 +1,41 @@
+#pragma once
+// Planar joints (past the paper): one axis per pattern vertex — the line through the vertex on S
+// along which every block meeting there has its corner — chosen so that the two axes of every
+// pattern edge are coplanar with the edge. Then each side face (edge × thickness) is a planar
+// quad shared exactly by both blocks, and every abutment face is planar: joints a mason could
+// cut and contacts well defined for the static verdicts and for Bullet. The paper extrudes along
+// the vertex normals, whose side quads twist where the normals turn about an edge.
+//
+// Unknowns: axis d_v = n_v + a_v t1_v + b_v t2_v (t1, t2 tangent to S). Constraint per pattern
+// edge (i, j): c_e = (d_i × d_j) · ê_ij = 0. A staggered, hexagon-dominant pattern has ~1.5
+// edges per vertex against 2 unknowns per vertex: the freedom left goes to keeping every joint
+// as close as possible to normal to S. Gauss–Newton on Σ c_e² + α (Σ θ_e² + Σ |y_v|²) with
+// α driven down to 1e-12 (CHOLMOD on the 2V × 2V normal equations), θ_e the joint's lean: the
+// rotation of its plane about the edge away from the plane of the edge and its mean normal.
+// Leaning joints make wedges that can open under gravity; an axis tilting within its joints
+// only slides the corners along them. Where the pattern is locally over-constrained (e.g. unmerged quads)
+// the residual stays: it is reported, never hidden.
+#include <Eigen/Core>
+#include <array>
+#include <vector>
+
+namespace masonry::gen {
+
+struct JointAxesResult {
+  Eigen::MatrixX3d axes;            ///< #P x 3, unit, with axes·normals > 0
+  int iterations = 0;
+  double max_residual = 0.0;        ///< max |(d̂_i × d̂_j) · ê| over the pattern edges (sine of the twist)
+  double max_deviation_deg = 0.0;   ///< largest angle between an axis and its normal
+  double max_lean_deg = 0.0;        ///< largest lean of a joint plane away from the normal plane of its edge
+};
+
+/// `edges`: the pattern edges (vertex pairs) whose side faces must be planar.
+JointAxesResult joint_axes(const Eigen::MatrixX3d& points, const Eigen::MatrixX3d& normals,
+                           const std::vector<std::array<int, 2>>& edges);
+
+/// Twist of a side quad (b_i, b_j, t_j, t_i): distance of t_i from the plane of the other three,
+/// the planarity error of one joint [m].
+double side_quad_twist(const Eigen::Vector3d& bi, const Eigen::Vector3d& bj, const Eigen::Vector3d& tj,
+                       const Eigen::Vector3d& ti);
+
+}  // namespace masonry::gen
