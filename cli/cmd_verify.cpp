@@ -78,9 +78,11 @@ int run_verify(const VerifyArgs& a) {
   o.pyramid_sides = a.sides;
   const pipeline::VerifyStage v = pipeline::run_verify(sc, pattern, block, o);
   const auto& r = v.result;
-  ro.log(sc.kind + ": " + std::to_string(v.interfaces.size()) + " interfaces, " + r.status +
+  ro.log(sc.kind + ": " + std::to_string(v.interfaces.size()) + " interfaces; LP " + r.status +
          (pattern != verify::LoadPattern::None ? ", load factor " + std::to_string(r.load_factor) : "") + ", " +
-         std::to_string(r.solve_s * 1e3) + " ms");
+         std::to_string(r.solve_s * 1e3) + " ms; contact " + v.contact.status +
+         (v.contact.load_status != "not_run" ? ", load factor " + std::to_string(v.contact.load_factor) : "") + ", " +
+         std::to_string(v.contact.solve_s * 1e3) + " ms");
   gen::AtomicOutputDir out(a.out);
   out.write("report.json", pipeline::verify_report(sc, v, a.load).dump(2) + "\n");
   out.write("equilibrium.svg", verify::rbe_svg(sc.assembly, v.interfaces, r, sc.name));

@@ -241,6 +241,11 @@ GeneratedSimulation run_generated_simulation(const gen::Scene& sc, const BlocksS
     };
   }
   try {
+    g.startup_push_m = sim::startup_push(ga.assembly, spec.settings, 1);
+    g.startup_push_50ms_m = sim::startup_push(ga.assembly, spec.settings,
+                                              std::max(1, int(std::lround(0.05 / spec.settings.world.time_step_s))));
+    ro.log("clean start: largest displacement with gravity off " + fmt(g.startup_push_m * 1e3) + " mm after one step, " +
+           fmt(g.startup_push_50ms_m * 1e3) + " mm after 0.05 s");
     g.load = sim::run_point_load(ga.assembly, spec.settings, load_block, &g.recording);
   } catch (const InvalidInput& e) {
     throw InvalidInput(sc.path + ": /blocks: " + e.what());
@@ -449,6 +454,10 @@ VerifyStage run_verify(const sim::AssemblyScene& sc, verify::LoadPattern pattern
   try {
     v.interfaces = verify::find_interfaces(sc.assembly);
     v.result = verify::solve_rbe(sc.assembly, v.interfaces, pattern, block, options);
+    v.contact = verify::solve_contact(sc.assembly, v.interfaces, pattern, block);
+    verify::ContactOptions up;
+    up.gravity_sign = -1;
+    v.contact_reversed_stands = verify::solve_contact(sc.assembly, v.interfaces, verify::LoadPattern::None, -1, up).stands;
   } catch (const InvalidInput& e) {
     throw InvalidInput(sc.path + ": " + e.what());
   }

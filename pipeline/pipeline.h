@@ -6,9 +6,10 @@
 //   Scene ──run_form──► FormStage (Γ+, §4)
 //   Scene ──run_fit───► FitStage (Γ, Γ*, S, §3/§5)   ──fitted_surface──► HeightField S
 //   Scene + S ──run_blocks──► BlocksStage (ShellBlocks §6 + abutments)
+//   Scene + BlocksStage ──run_generated_static──► GeneratedStatic (LP + contact verdicts)
 //   Scene + BlocksStage ──run_generated_simulation──► GeneratedSimulation (Bullet)
 //   AssemblyScene ──run_assembly──► AssemblyRun (Bullet + static LP)
-//   AssemblyScene ──run_verify──► VerifyStage (static LP)
+//   AssemblyScene ──run_verify──► VerifyStage (static LP + contact verdict)
 //
 // Progress goes to stderr tagged "[masonry TAG]" unless quiet. Errors: InvalidInput, IoError,
 // SolverError (generator/core/errors.h); numerical outcomes are data in the results.
@@ -115,6 +116,8 @@ struct GeneratedSimulation {
   sim::Recording recording;
   int load_block = -1;                 ///< block id of the shell (parts.json) under the point load
   double dynamic_volume_m3 = 0.0;
+  /// Clean start: largest block displacement with gravity off after one step and after 0.05 s [m].
+  double startup_push_m = 0.0, startup_push_50ms_m = 0.0;
 };
 /// Blocks on their abutments (or fixed), gravity ramp, settle, point load to collapse, recorded.
 GeneratedSimulation run_generated_simulation(const gen::Scene& sc, const BlocksStage& b, sim::SimulationSpec spec,
@@ -199,8 +202,10 @@ struct VerifyStage {
   verify::RbeOptions options;
   std::vector<verify::Interface> interfaces;
   verify::RbeResult result;
+  verify::ContactResult contact;        ///< the quasi-static contact verdict, same load pattern
+  bool contact_reversed_stands = false; ///< sanity: the contact model must not stand with gravity reversed
 };
-/// The static rigid-block LP on an assembly scene.
+/// The static rigid-block LP and the contact verdict on an assembly scene.
 VerifyStage run_verify(const sim::AssemblyScene& sc, verify::LoadPattern pattern, int block,
                        const verify::RbeOptions& options);
 

@@ -286,6 +286,8 @@ Json run_report(const FitStage& fit, const BlocksStage& b, const GeneratedStatic
                      {"total_weight_N", g.load.release.total_weight_N},
                      {"verdict_after_ramp", g.spec.settings.verdict_after_ramp},
                      {"ramp_settlement", g.load.release.ramp_settlement},
+                     {"startup_push_m", g.startup_push_m},
+                     {"startup_push_50ms_m", g.startup_push_50ms_m},
                      {"release_max_rotation_deg", g.load.release.max_rotation_deg},
                      {"release_blocks_fallen", g.load.release.blocks_fallen},
                      {"release_time_to_failure_s", g.load.release.time_to_failure_s},
@@ -416,6 +418,18 @@ Json verify_report(const sim::AssemblyScene& sc, const VerifyStage& v, const std
   j["constraints"] = v.result.constraints;
   j["total_weight_N"] = v.result.total_weight_N;
   j["time_verify_s"] = v.result.solve_s;
+  j["contact"] = {{"status", v.contact.status},
+                  {"diagnostic", v.contact.diagnostic},
+                  {"stands", v.contact.stands},
+                  {"max_displacement_rel", v.contact.max_displacement_rel},
+                  {"first_moving_blocks", v.contact.first_moving},
+                  {"load_status", v.contact.load_status},
+                  {"load_factor", v.contact.load_status == "not_run" ? Json(nullptr) : Json(v.contact.load_factor)},
+                  {"collapse_blocks", v.contact.collapse_blocks},
+                  {"time_s", v.contact.solve_s}};
+  j["contact_stands"] = v.contact.stands;
+  j["contact_load_factor"] = v.contact.load_status == "not_run" ? Json(nullptr) : Json(v.contact.load_factor);
+  j["sanity"] = v.contact_reversed_stands ? "failed: the contact verdict stands with gravity reversed" : "ok";
   Json per = Json::array();
   for (size_t i = 0; i < v.interfaces.size(); ++i) {
     const auto& F = v.result.forces[i];

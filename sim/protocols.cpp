@@ -258,6 +258,17 @@ void validate(const SimSettings& s) {
   if (!(s.sample_rate_hz > 0)) throw InvalidInput("sample rate must be > 0");
 }
 
+double startup_push(const Assembly& a, const SimSettings& s, int steps) {
+  validate(s);
+  Scene sc(a, s);  // gravity is zero until a protocol ramps it
+  if (s.quasi_static_release) {  // as release() starts: the formwork goes before the first step
+    for (auto id : sc.formwork) sc.world.remove(id);
+    sc.formwork.clear();
+  }
+  sc.world.step(std::max(1, steps));
+  return sc.max_disp() / sc.scale;
+}
+
 StabilityReport run_formwork_removal(const Assembly& a, const SimSettings& s, Recording* rec) {
   validate(s);
   Scene sc(a, s);

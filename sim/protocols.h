@@ -99,6 +99,12 @@ struct TiltReport {
   double wall_s = 0.0;
 };
 
+/// Clean start (issue 18): the blocks placed on supports and formwork as every protocol places
+/// them (the formwork removed first under the quasi-static release, as release() does), gravity
+/// off, `steps` steps of the world: the largest block displacement [m]. Any motion is the
+/// collision shapes' own doing (overlapping hulls or pieces pushing apart).
+double startup_push(const Assembly& a, const SimSettings& s, int steps = 1);
+
 /// Blocks placed exactly on supports and formwork, gravity ramped, formwork struck and removed,
 /// settle; verdict by displacement. \throws std::invalid_argument for bad input (no supports,
 /// degenerate or overlapping blocks).

@@ -260,6 +260,13 @@ TEST(Verify, ArchVerdictsAndLoadFactor) {
   const auto rl = nlohmann::json::parse(slurp(load / "report.json"));
   EXPECT_GT(rl["static_load_factor"].get<double>(), 0.0);
   EXPECT_GE(rl["hinges"].get<int>(), 3);
+  // the contact verdict beside the LP: with friction out of play both are the no-tension limit
+  // load (the LP's inscribed 8-sided pyramid can only lower it)
+  EXPECT_TRUE(rl["contact_stands"].get<bool>());
+  EXPECT_EQ(rl["sanity"], "ok");
+  EXPECT_GE(rl["contact_load_factor"].get<double>(), rl["static_load_factor"].get<double>() * (1 - 1e-3));
+  EXPECT_LT(rl["contact_load_factor"].get<double>(), rl["static_load_factor"].get<double>() * 1.05);
+  EXPECT_FALSE(rt["contact_stands"].get<bool>()) << "too thin for the contact model too";
   EXPECT_EQ(run("verify " + scene + " --out " + fresh_dir("verify-bad").string() + " --load point:99").code,
             masonry::kExitInvalidInput);
 }

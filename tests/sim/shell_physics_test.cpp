@@ -10,6 +10,8 @@
 
 #include "generator/blocks/tessellation.h"
 #include "generator/io/targets.h"
+#include "sim/generated_assembly.h"
+#include "sim/protocols.h"
 #include "sim/shell_physics.h"
 
 using namespace masonry;
@@ -139,4 +141,40 @@ TEST(ShellPhysics, FormworkSlabHangsUnderTheIntrados) {
     }
     EXPECT_GT(gen::mass_properties(f).volume, 0.0);
   }
+}
+
+// Clean start (issue 18): blocks placed on their abutments with gravity off must not move — any
+// motion is the collision shapes pushing each other apart. A doubly curved cap twists the paper's
+// side quads (normals along an edge turn about it); with planar joints the hulls meet on shared
+// planes. Goal of the issue: below 0.01 mm after the first step. The formwork slabs (vertical
+// prisms under the intrados corners) still overlap the blocks by up to ~1 mm; the quasi-static
+// release that generated shells use removes them before the first step.
+TEST(ShellPhysics, PlanarJointsGiveACleanStart) {
+  auto cap = [](bool planar) {
+    gen::Domain d{{{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}, {}};
+    auto S = gen::make_expression_field("0.9*(1 - 0.5*x^2 - 0.3*y^2 - 0.2*x*y) + 0.05");
+    std::vector<gen::SupportSpec> sup;
+    const std::vector<Eigen::Vector2d> c = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+    for (int i = 0; i < 4; ++i) sup.push_back({gen::SupportSpec::Kind::Polyline, {c[size_t(i)], c[size_t((i + 1) % 4)]}});
+    gen::TessellationOptions o;
+    o.count = 80;
+    o.thickness = 0.08;
+    o.domain_vertices = 3000;
+    o.planar_joints = planar;
+    return gen::tessellate(d, *S, sup, o, "cap");
+  };
+  const gen::ShellBlocks planar = cap(true), twisted = cap(false);
+  EXPECT_LT(planar.metrics.joint_twist_max, 1e-9);
+  EXPECT_GT(twisted.metrics.joint_twist_max, 1e-3);
+  sim::SimSettings s = sim::preset("screening");
+  s.quasi_static_release = true;  // as `masonry run` simulates generated shells
+  sim::GeneratedAssemblyOptions go;
+  const double push_planar = sim::startup_push(sim::assembly_from_tessellation(planar, go).assembly, s, 1);
+  const double push_twisted = sim::startup_push(sim::assembly_from_tessellation(twisted, go).assembly, s, 1);
+  s.quasi_static_release = false;
+  const double push_formwork = sim::startup_push(sim::assembly_from_tessellation(planar, go).assembly, s, 1);
+  std::printf("start-up push after one step: planar joints %.3g mm, twisted (paper) %.3g mm; on the formwork %.3g mm\n",
+              push_planar * 1e3, push_twisted * 1e3, push_formwork * 1e3);
+  EXPECT_LT(push_planar, 1e-5);
+  EXPECT_GT(push_twisted, 10 * push_planar);
 }

@@ -1,0 +1,88 @@
+#!/usr/bin/env python3
+"""Cross-check of the static verdicts on generated blocks (issue 18): for each scene, `masonry
+verify` (pipeline to blocks, then the rigid-block LP and the quasi-static contact model) and,
+with --bullet, `masonry run` (the same blocks in Bullet). Writes OUT/cross_check.md and .json.
+
+  benchmarks/static/cross_check.py --masonry build/masonry --out /tmp/xc [--bullet] [scene ...]
+
+Scenes are names in scenes/ (default: the paper scenes and the Fig. 4/6/8 scenes).
+"""
+import argparse, json, os, subprocess, sys, time
+
+DEFAULT = ["teaser", "stairs_bottom", "stairs_top", "bumps", "spiral_stairs", "tristar", "double_torus",
+           "fig4_bumps_grid", "fig6_heuristics", "fig8_far", "dome", "paraboloid"]
+
+
+def run(cmd):
+    t0 = time.time()
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    return p.returncode, time.time() - t0, p.stderr
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--masonry", required=True)
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--bullet", action="store_true", help="also run Bullet (masonry run; minutes per scene)")
+    ap.add_argument("--collect", action="store_true", help="read OUT/SCENE/{verify,run}/report.json of earlier runs")
+    ap.add_argument("scenes", nargs="*")
+    a = ap.parse_args()
+    root = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
+    os.makedirs(a.out, exist_ok=True)
+    rows = []
+    for s in a.scenes or DEFAULT:
+        scene = os.path.join(root, "scenes", s + ".json")
+        vdir = os.path.join(a.out, s, "verify")
+        code, wall, err = (0 if os.path.exists(os.path.join(vdir, "report.json")) else 3, 0.0, "no report") if a.collect else \
+            run([a.masonry, "verify", scene, "--out", vdir, "-q"])
+        print(f"[cross_check] {s}: verify exit {code}, {wall:.1f} s", file=sys.stderr)
+        row = {"scene": s, "verify_exit": code, "verify_wall_s": wall}
+        if code == 0:
+            r = json.load(open(os.path.join(vdir, "report.json")))
+            st, t = r["static"], r["tessellation"]
+            row.update(blocks=r["blocks"], joint_twist_max=t["joint_twist_max"], joint_lean_deg=t["joint_lean_deg"],
+                       hexagons=t["hexagons"])
+            if "error" in st:
+                row["static_error"] = st["error"]
+            else:
+                lp, c = st["lp"], st["contact"]
+                row.update(lp_feasible=lp["feasible"], lp_reversed_feasible=lp["reversed_gravity_feasible"],
+                           lp_certifies=lp["certifies"], lp_load_factor=lp["load_factor"], lp_s=lp["time_s"],
+                           contact=c["status"], contact_load_factor=c["load_factor"], contact_load_status=c["load_status"],
+                           contact_first_moving=c["first_moving_blocks"][:4] if not c["stands"] else [],
+                           contact_collapse_blocks=c["collapse_blocks"][:4], contact_max_disp=c["max_displacement_rel"],
+                           contact_s=c["time_s"], reversed=st["contact_reversed_gravity"]["status"], sanity=st["sanity"],
+                           load_block=st["load_block"])
+        else:
+            row["error"] = err.strip().splitlines()[-1] if err.strip() else ""
+        if a.bullet:
+            rdir = os.path.join(a.out, s, "run")
+            code, wall, err = (0 if os.path.exists(os.path.join(rdir, "report.json")) else 3, 0.0, "no report") if a.collect else \
+                run([a.masonry, "run", scene, "--out", rdir, "-q"])
+            print(f"[cross_check] {s}: run exit {code}, {wall:.1f} s", file=sys.stderr)
+            if code == 0:
+                r = json.load(open(os.path.join(rdir, "report.json")))
+                row.update(bullet_stable=r["stable"], bullet_collapse_load=r["collapse_load_factor"],
+                           bullet_max_disp=r["max_displacement"], bullet_s=r["time_simulation_s"])
+        rows.append(row)
+        json.dump(rows, open(os.path.join(a.out, "cross_check.json"), "w"), indent=1)
+
+    def f(x, p=3):
+        return "—" if x is None else (f"{x:.{p}g}" if isinstance(x, float) else str(x))
+    lines = ["| scene | blocks | joint twist / t | lean° | LP feasible | LP with g reversed | LP λ | contact | contact λ (status) | first moving | g reversed | Bullet | Bullet λ | LP s | contact s |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        if "lp_feasible" not in r:
+            lines.append(f"| {r['scene']} | {r.get('blocks', '—')} | | | {r.get('static_error', r.get('error', ''))} |||||||||||")
+            continue
+        bullet = "—" if "bullet_stable" not in r else ("stands" if r["bullet_stable"] else "collapses")
+        lines.append(f"| {r['scene']} | {r['blocks']} | {f(r['joint_twist_max'], 2)} | {r['joint_lean_deg']:.1f} | {r['lp_feasible']} | "
+                     f"{r['lp_reversed_feasible']} | {f(r['lp_load_factor'])} | {r['contact']} | {f(r['contact_load_factor'])} "
+                     f"({r['contact_load_status']}) | {r['contact_first_moving']} | {r['reversed']} | {bullet} | "
+                     f"{f(r.get('bullet_collapse_load'))} | {r['lp_s']:.1f} | {r['contact_s']:.1f} |")
+    open(os.path.join(a.out, "cross_check.md"), "w").write("\n".join(lines) + "\n")
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
