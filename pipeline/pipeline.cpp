@@ -317,8 +317,26 @@ GeneratedStatic run_generated_static(const gen::Scene& sc, const BlocksStage& b,
     cup.gravity_sign = -1;
     g.contact_reversed = verify::solve_contact(a, g.interfaces, verify::LoadPattern::None, -1, cup);
     g.sanity_failed = g.contact_reversed.stands;
+    // friction margin: the smallest μ at which the contact model still stands under self-weight
+    // (bisection, 7 steps: to μ/128), with the blocks that move first just below it
+    if (g.contact.stands && a.friction > 0) {
+      gen::BlockAssembly low = a;
+      double lo = 0, hi = a.friction;
+      for (int k = 0; k < 7; ++k) {
+        low.friction = 0.5 * (lo + hi);
+        const verify::ContactResult c = verify::solve_contact(low, g.interfaces, verify::LoadPattern::None);
+        if (c.stands) {
+          hi = low.friction;
+        } else {
+          lo = low.friction;
+          g.friction_margin_blocks = c.first_moving;
+        }
+      }
+      g.min_friction = hi;
+      ro.log("contact: stands down to friction " + fmt(hi) + " (falls at " + fmt(lo) + ")");
+    }
     // assembly block ids → shell block ids
-    for (auto* ids : {&g.contact.first_moving, &g.contact.collapse_blocks, &g.contact_reversed.first_moving})
+    for (auto* ids : {&g.contact.first_moving, &g.contact.collapse_blocks, &g.contact_reversed.first_moving, &g.friction_margin_blocks})
       for (int& i : *ids) i = tb[size_t(i)];
   } catch (const InvalidInput& e) {
     g.error = e.what();

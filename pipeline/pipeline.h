@@ -134,6 +134,11 @@ struct GeneratedStatic {
   verify::RbeResult lp_reversed;         ///< the LP with gravity reversed (feasible: locked-in forces, no certificate)
   verify::ContactResult contact;         ///< quasi-static contact verdict with the point load grown to a mechanism
   verify::ContactResult contact_reversed;///< gravity reversed: must not stand (sanity)
+  /// Smallest friction coefficient at which the contact model still stands under self-weight
+  /// (to μ/128; -1: not measured, the model does not stand at μ), and the shell blocks that move
+  /// first just below it.
+  double min_friction = -1.0;
+  std::vector<int> friction_margin_blocks;
   /// Empty, or why the verdicts could not run (e.g. non-planar joints with planar_joints off).
   std::string error;
   /// The contact model stood with gravity reversed: its verdicts are not to be trusted.

@@ -243,6 +243,8 @@ Json static_report(const GeneratedStatic& st) {
             {"variables", st.lp.variables},
             {"time_s", st.lp.solve_s + st.lp_loaded.solve_s + st.lp_reversed.solve_s}}},
           {"contact", contact(st.contact)},
+          {"min_friction", st.min_friction >= 0 ? Json(st.min_friction) : Json(nullptr)},
+          {"friction_margin_blocks", st.friction_margin_blocks},
           {"contact_reversed_gravity", contact(st.contact_reversed)},
           {"sanity", st.sanity_failed ? "failed: the contact verdict stands with gravity reversed" : "ok"},
           {"time_s", st.time_s}};

@@ -294,6 +294,10 @@ TEST(Verify, TargetSceneGetsBothStaticVerdictsOnItsGeneratedBlocks) {
   EXPECT_EQ(st["contact_reversed_gravity"]["status"], "collapses");
   EXPECT_EQ(st["sanity"], "ok");
   EXPECT_LT(st["contact"]["max_displacement_rel"].get<double>(), 1e-3);
+  // friction margin: stands at the scene's μ, so the smallest workable μ lies in (0, μ]
+  ASSERT_TRUE(st["min_friction"].is_number());
+  EXPECT_GT(st["min_friction"].get<double>(), 0.0);
+  EXPECT_LE(st["min_friction"].get<double>(), 0.8);
   const fs::path twisted = fresh_dir("verify-twisted");
   const RunResult t = run("verify " + scene + " --out " + twisted.string() + small + " --set blocks.planar_joints=false");
   EXPECT_EQ(t.code, masonry::kExitInvalidInput);
