@@ -40,11 +40,7 @@ int run_verify_target(const VerifyArgs& a, const std::string& text) {
   const pipeline::GeneratedStatic st = pipeline::run_generated_static(fit.scene, b, spec, ro);
   pipeline::Json r = pipeline::blocks_report(pipeline::fit_report(fit, "verify"), b);
   r["command"] = "verify";
-  r["static_equilibrium"] = st.error.empty() ? pipeline::Json(st.lp.feasible) : pipeline::Json(nullptr);
-  r["static_load_factor"] = st.error.empty() && st.lp.feasible ? pipeline::Json(st.lp_loaded.load_factor) : pipeline::Json(nullptr);
-  r["contact_stands"] = st.error.empty() ? pipeline::Json(st.contact.stands) : pipeline::Json(nullptr);
-  r["contact_load_factor"] = st.error.empty() && st.contact.stands ? pipeline::Json(st.contact.load_factor) : pipeline::Json(nullptr);
-  r["static"] = pipeline::static_report(st);
+  pipeline::add_static_summary(r, st);
   gen::AtomicOutputDir out(a.out);
   out.write("report.json", r.dump(2) + "\n");
   out.commit();

@@ -206,30 +206,50 @@ BlocksStage run_blocks(const gen::Scene& sc, const gen::HeightField& surface, co
   return b;
 }
 
-GeneratedSimulation run_generated_simulation(const gen::Scene& sc, const BlocksStage& b, sim::SimulationSpec spec,
-                                             const RunOptions& ro) {
-  GeneratedSimulation g;
+namespace {
+
+// The bodies of a generated shell as the scene's simulation settings place them (density,
+// friction, supported blocks on abutments or fixed); fixed blocks as their collision pieces
+// (Bullet) or as whole solids (the static verdicts). \throws InvalidInput naming /supports.
+sim::GeneratedAssembly generated_bodies(const gen::Scene& sc, const BlocksStage& b, const sim::SimulationSpec& spec,
+                                        bool fixed_as_pieces) {
   sim::GeneratedAssemblyOptions go;
   go.density_kg_m3 = sc.material.density_kg_m3;
   go.friction = spec.friction;
   go.fix_supported = spec.supported_blocks == "fixed";
+  go.fixed_as_pieces = fixed_as_pieces;
   try {
-    g.assembly = sim::assembly_from_tessellation(b.shell, go);
+    sim::GeneratedAssembly g = sim::assembly_from_tessellation(b.shell, go);
+    g.assembly.name = sc.name;
+    return g;
   } catch (const InvalidInput& e) {
     throw InvalidInput(sc.path + ": /supports: " + e.what());
   }
-  g.assembly.assembly.name = sc.name;
-  int load_block = -1;
+}
+
+// simulation.load_block (a block id of parts.json, the shell) as an index of the dynamic blocks;
+// -1 when the scene does not set it. \throws InvalidInput for a fixed or missing block.
+int dynamic_load_block(const gen::Scene& sc, const BlocksStage& b, const sim::SimulationSpec& spec,
+                       const sim::GeneratedAssembly& ga) {
+  if (spec.load_block < 0) return -1;
+  const auto& tb = ga.tessellation_block;
+  const auto it = std::find(tb.begin(), tb.end(), spec.load_block);
+  if (it == tb.end())
+    throw InvalidInput(sc.path + ": /simulation/load_block: block " + std::to_string(spec.load_block) +
+                       (spec.load_block < int(b.shell.solids.size())
+                            ? " rests on a support (fixed)"
+                            : " does not exist (" + std::to_string(b.shell.solids.size()) + " blocks)"));
+  return int(it - tb.begin());
+}
+
+}  // namespace
+
+GeneratedSimulation run_generated_simulation(const gen::Scene& sc, const BlocksStage& b, sim::SimulationSpec spec,
+                                             const RunOptions& ro) {
+  GeneratedSimulation g;
+  g.assembly = generated_bodies(sc, b, spec, true);
+  const int load_block = dynamic_load_block(sc, b, spec, g.assembly);
   const auto& tb = g.assembly.tessellation_block;
-  if (spec.load_block >= 0) {  // a block id of parts.json (the shell)
-    const auto it = std::find(tb.begin(), tb.end(), spec.load_block);
-    if (it == tb.end())
-      throw InvalidInput(sc.path + ": /simulation/load_block: block " + std::to_string(spec.load_block) +
-                         (spec.load_block < int(b.shell.solids.size())
-                              ? " rests on a support (fixed)"
-                              : " does not exist (" + std::to_string(b.shell.solids.size()) + " blocks)"));
-    load_block = int(it - tb.begin());
-  }
   const auto& ga = g.assembly;
   ro.log("Bullet: " + std::to_string(ga.assembly.blocks.size()) + " dynamic blocks, " + std::to_string(ga.abutments) +
          " abutments, " + std::to_string(ga.fixed_springers) + " fixed springers, " + std::to_string(ga.compound_blocks) +
@@ -272,19 +292,11 @@ GeneratedStatic run_generated_static(const gen::Scene& sc, const BlocksStage& b,
                                      const RunOptions& ro) {
   const auto t0 = std::chrono::steady_clock::now();
   GeneratedStatic g;
-  sim::GeneratedAssemblyOptions go;
-  go.density_kg_m3 = sc.material.density_kg_m3;
-  go.friction = spec.friction;
-  go.fix_supported = spec.supported_blocks == "fixed";
-  go.fixed_as_pieces = false;
   try {
-    g.assembly = sim::assembly_from_tessellation(b.shell, go);
+    g.assembly = generated_bodies(sc, b, spec, false);
     const auto& tb = g.assembly.tessellation_block;
-    int load = g.assembly.assembly.load_block;
-    if (spec.load_block >= 0) {
-      const auto it = std::find(tb.begin(), tb.end(), spec.load_block);
-      if (it != tb.end()) load = int(it - tb.begin());
-    }
+    int load = dynamic_load_block(sc, b, spec, g.assembly);
+    if (load < 0) load = g.assembly.assembly.load_block;
     g.load_block = tb[size_t(load)];
     g.interfaces = verify::find_interfaces(g.assembly.assembly);
     std::vector<int> touching(g.assembly.assembly.blocks.size(), 0);

@@ -211,24 +211,38 @@ Json blocks_report(Json r, const BlocksStage& b) {
   return r;
 }
 
+// The contact verdict of verify/contact.h as report keys (run, verify).
+static Json contact_json(const verify::ContactResult& c) {
+  return Json{{"status", c.status},
+              {"diagnostic", c.diagnostic},
+              {"stands", c.stands},
+              {"gravity_reached", c.gravity_reached},
+              {"max_displacement_rel", c.max_displacement_rel},
+              {"first_moving_blocks", c.first_moving},
+              {"load_status", c.load_status},
+              {"load_factor", c.load_status == "not_run" ? Json(nullptr) : Json(c.load_factor)},
+              {"collapse_blocks", c.collapse_blocks},
+              {"contact_points", c.contact_points},
+              {"open_contacts", c.open_contacts},
+              {"sliding_contacts", c.sliding_contacts},
+              {"newton_iterations", c.newton_iterations},
+              {"time_s", c.solve_s}};
+}
+
+// The top-level static keys of a run or verify report on a target scene (null when the verdicts
+// could not run).
+void add_static_summary(Json& r, const GeneratedStatic& st) {
+  const bool ran = st.error.empty();
+  r["static_equilibrium"] = ran ? Json(st.lp.feasible) : Json(nullptr);
+  r["static_load_factor"] = ran && st.lp.feasible ? Json(st.lp_loaded.load_factor) : Json(nullptr);
+  r["static_tension_needed"] = ran ? Json(st.lp.tension_needed) : Json(nullptr);
+  r["contact_stands"] = ran ? Json(st.contact.stands) : Json(nullptr);
+  r["contact_load_factor"] = ran && st.contact.stands ? Json(st.contact.load_factor) : Json(nullptr);
+  r["static"] = static_report(st);
+}
+
 Json static_report(const GeneratedStatic& st) {
   if (!st.error.empty()) return {{"error", st.error}};
-  auto contact = [](const verify::ContactResult& c) {
-    return Json{{"status", c.status},
-                {"diagnostic", c.diagnostic},
-                {"stands", c.stands},
-                {"gravity_reached", c.gravity_reached},
-                {"max_displacement_rel", c.max_displacement_rel},
-                {"first_moving_blocks", c.first_moving},
-                {"load_status", c.load_status},
-                {"load_factor", c.load_status == "not_run" ? Json(nullptr) : Json(c.load_factor)},
-                {"collapse_blocks", c.collapse_blocks},
-                {"contact_points", c.contact_points},
-                {"open_contacts", c.open_contacts},
-                {"sliding_contacts", c.sliding_contacts},
-                {"newton_iterations", c.newton_iterations},
-                {"time_s", c.solve_s}};
-  };
   return {{"interfaces", st.interfaces.size()},
           {"isolated_blocks", st.isolated_blocks},
           {"load_block", st.load_block},
@@ -242,10 +256,10 @@ Json static_report(const GeneratedStatic& st) {
             {"certifies", st.lp.feasible && !st.lp_reversed.feasible},
             {"variables", st.lp.variables},
             {"time_s", st.lp.solve_s + st.lp_loaded.solve_s + st.lp_reversed.solve_s}}},
-          {"contact", contact(st.contact)},
+          {"contact", contact_json(st.contact)},
           {"min_friction", st.min_friction >= 0 ? Json(st.min_friction) : Json(nullptr)},
           {"friction_margin_blocks", st.friction_margin_blocks},
-          {"contact_reversed_gravity", contact(st.contact_reversed)},
+          {"contact_reversed_gravity", contact_json(st.contact_reversed)},
           {"sanity", st.sanity_failed ? "failed: the contact verdict stands with gravity reversed" : "ok"},
           {"time_s", st.time_s}};
 }
@@ -263,13 +277,7 @@ Json run_report(const FitStage& fit, const BlocksStage& b, const GeneratedStatic
   r["load_block"] = g.load_block;
   r["collapse_load_N"] = g.load.collapse_load_N;
   r["critical_tilt_factor"] = nullptr;
-  const bool ran = st.error.empty();
-  r["static_equilibrium"] = ran ? Json(st.lp.feasible) : Json(nullptr);
-  r["static_load_factor"] = ran && st.lp.feasible ? Json(st.lp_loaded.load_factor) : Json(nullptr);
-  r["static_tension_needed"] = ran ? Json(st.lp.tension_needed) : Json(nullptr);
-  r["contact_stands"] = ran ? Json(st.contact.stands) : Json(nullptr);
-  r["contact_load_factor"] = ran && st.contact.stands ? Json(st.contact.load_factor) : Json(nullptr);
-  r["static"] = static_report(st);
+  add_static_summary(r, st);
   r["tessellation"] = tessellation_report(b);
   r["simulation"] = {{"preset", g.spec.settings.preset},
                      {"friction", g.spec.friction},
@@ -420,15 +428,7 @@ Json verify_report(const sim::AssemblyScene& sc, const VerifyStage& v, const std
   j["constraints"] = v.result.constraints;
   j["total_weight_N"] = v.result.total_weight_N;
   j["time_verify_s"] = v.result.solve_s;
-  j["contact"] = {{"status", v.contact.status},
-                  {"diagnostic", v.contact.diagnostic},
-                  {"stands", v.contact.stands},
-                  {"max_displacement_rel", v.contact.max_displacement_rel},
-                  {"first_moving_blocks", v.contact.first_moving},
-                  {"load_status", v.contact.load_status},
-                  {"load_factor", v.contact.load_status == "not_run" ? Json(nullptr) : Json(v.contact.load_factor)},
-                  {"collapse_blocks", v.contact.collapse_blocks},
-                  {"time_s", v.contact.solve_s}};
+  j["contact"] = contact_json(v.contact);
   j["contact_stands"] = v.contact.stands;
   j["contact_load_factor"] = v.contact.load_status == "not_run" ? Json(nullptr) : Json(v.contact.load_factor);
   j["sanity"] = v.contact_reversed_stands ? "failed: the contact verdict stands with gravity reversed" : "ok";

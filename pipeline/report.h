@@ -24,6 +24,9 @@ Json blocks_report(Json base, const BlocksStage& b);
 Json run_report(const FitStage& fit, const BlocksStage& b, const GeneratedStatic& st, const GeneratedSimulation& g);
 /// The "static" object of a run report: LP and contact verdicts with their sanity check.
 Json static_report(const GeneratedStatic& st);
+/// static_equilibrium, static_load_factor, static_tension_needed, contact_stands,
+/// contact_load_factor and the "static" object, into a run or verify report.
+void add_static_summary(Json& r, const GeneratedStatic& st);
 /// `masonry run` on an assembly scene.
 Json assembly_run_report(const sim::AssemblyScene& sc, const AssemblyRun& r);
 /// A release (formwork removal) of the Bullet protocols.

@@ -255,29 +255,31 @@ class Solver {
   Outcome step(const State& from, const Eigen::VectorXd& F, State& to, Eigen::VectorXd& last_x) {
     Eigen::VectorXd x = from.x;
     std::vector<double> Y(m_.pts.size(), INFINITY);
-    double omega = 1.0, prev_change = INFINITY;
+    double omega = 1.0, prev_change = INFINITY, last_change = INFINITY;
     int rising = 0;
     for (int pass = 0; pass < o_.max_fixed_point; ++pass) {
       const double factor = pass == 0 ? 1.0 : std::clamp(0.1 * gradient_units(evaluate(x, F, from.slip, Y, false).grad), 1.0, 1e6);
       const Outcome out = minimise(x, F, from.slip, Y, o_.max_newton, factor);
       last_x = x;
       if (out != Outcome::Converged) return out;
-      auto bound_change = [&](double& change, double& scale) {
+      // the Coulomb bounds of x, and how far the current ones are from them
+      std::vector<double> target;
+      double change = 0, scale = 0;
+      auto consistent_bounds = [&] {
+        target = coulomb_bounds(x);
         change = scale = 0;
         for (size_t k = 0; k < m_.pts.size(); ++k) {
-          const double target = m_.mu * normal_force(m_.pts[k], x);
-          change = std::max(change, std::isinf(Y[k]) ? INFINITY : std::abs(target - Y[k]));
-          scale = std::max(scale, target);
+          change = std::max(change, std::isinf(Y[k]) ? INFINITY : std::abs(target[k] - Y[k]));
+          scale = std::max(scale, target[k]);
         }
         return change <= o_.friction_tolerance * std::max(scale, 1e-300);
       };
-      double change = 0, scale = 0;
-      bool consistent = bound_change(change, scale);
+      bool consistent = consistent_bounds();
       if (consistent && factor > 1.0) {  // consistent after an inexact pass: settle x at these bounds
         const Outcome tight = minimise(x, F, from.slip, Y, o_.max_newton, 1.0);
         last_x = x;
         if (tight != Outcome::Converged) return tight;
-        consistent = bound_change(change, scale);
+        consistent = consistent_bounds();
       }
       if (consistent) {
         to.x = x;
@@ -285,31 +287,38 @@ class Solver {
         for (size_t k = 0; k < m_.pts.size(); ++k) to.slip[k] = updated_slip(m_.pts[k], x, from.slip[k], Y[k]);
         return Outcome::Converged;
       }
-      for (size_t k = 0; k < m_.pts.size(); ++k) {
-        const double target = m_.mu * normal_force(m_.pts[k], x);
-        Y[k] = std::isinf(Y[k]) ? target : (1 - omega) * Y[k] + omega * target;
-      }
+      for (size_t k = 0; k < m_.pts.size(); ++k) Y[k] = std::isinf(Y[k]) ? target[k] : (1 - omega) * Y[k] + omega * target[k];
       rising = change > 0.95 * prev_change ? rising + 1 : 0;
       if (rising >= 3) omega = std::max(0.1, 0.5 * omega), rising = 0;  // oscillating: relax
       prev_change = change;
-      failure = "friction bounds still change by " + num(change / std::max(scale, 1e-300)) + " of the largest after " +
-                std::to_string(o_.max_fixed_point) + " passes";
+      last_change = change / std::max(scale, 1e-300);
     }
+    failure = "friction bounds still change by " + num(last_change) + " of the largest after " +
+              std::to_string(o_.max_fixed_point) + " passes";
     return Outcome::NotConverged;
+  }
+
+  // Largest displacement of a point of block i's contacts: translation + rotation × radius.
+  double block_motion(const Eigen::VectorXd& x, int i) const {
+    return x.segment<3>(6 * i).norm() + x.segment<3>(6 * i + 3).norm() / m_.L * m_.radius[size_t(i)];
   }
 
   double max_displacement(const Eigen::VectorXd& x) const {
     double d = 0;
-    for (int i = 0; i < m_.nb; ++i)
-      d = std::max(d, x.segment<3>(6 * i).norm() + x.segment<3>(6 * i + 3).norm() / m_.L * m_.radius[size_t(i)]);
+    for (int i = 0; i < m_.nb; ++i) d = std::max(d, block_motion(x, i));
     return d;
+  }
+
+  std::vector<double> coulomb_bounds(const Eigen::VectorXd& x) const {
+    std::vector<double> y(m_.pts.size());
+    for (size_t k = 0; k < m_.pts.size(); ++k) y[k] = m_.mu * normal_force(m_.pts[k], x);
+    return y;
   }
 
   std::vector<int> most_moving(const Eigen::VectorXd& x, size_t count) const {
     std::vector<int> id(size_t(m_.nb));
     std::iota(id.begin(), id.end(), 0);
-    auto disp = [&](int i) { return x.segment<3>(6 * i).norm() + x.segment<3>(6 * i + 3).norm() / m_.L * m_.radius[size_t(i)]; };
-    std::stable_sort(id.begin(), id.end(), [&](int p, int q) { return disp(p) > disp(q); });
+    std::stable_sort(id.begin(), id.end(), [&](int p, int q) { return block_motion(x, p) > block_motion(x, q); });
     id.resize(std::min(count, id.size()));
     return id;
   }
