@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
       std::vector<double> tt;
       ShellBlocks t;
       for (int r = 0; r < reps; ++r) {
-        t = pipeline::run_blocks(sc, *S, o, 1.0, kDefaultFriction, quiet).shell;
+        t = pipeline::run_blocks(sc, *S, o, 1.0, masonry::sim::SimulationSpec{}, quiet).shell;
         tt.push_back(t.metrics.time_total_s);
       }
       std::sort(tt.begin(), tt.end());

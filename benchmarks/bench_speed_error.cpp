@@ -197,7 +197,7 @@ int main(int argc, char** argv) {
       gen::TessellationOptions o = r.stage.scene.blocks;
       o.count = n;
       o.form_spacing = pipeline::form_spacing(r.stage);
-      const pipeline::BlocksStage b = pipeline::run_blocks(r.stage.scene, *S, o, 1.0, gen::kDefaultFriction, {true, "speed_vs_error"});
+      const pipeline::BlocksStage b = pipeline::run_blocks(r.stage.scene, *S, o, 1.0, sim::SimulationSpec{}, {true, "speed_vs_error"});
       const gen::ShellBlocks& t = b.shell;
       const double dt = t.metrics.time_total_s;
       s.points.push_back({std::to_string(t.metrics.blocks), dt, std::abs(t.metrics.volume_sum / t.metrics.shell_volume - 1.0), n == 240});

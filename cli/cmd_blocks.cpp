@@ -19,6 +19,7 @@ struct BlocksArgs {
   double thickness = 0, size = 0, print_scale = 0;
   int count = 0;
   std::string formats = "stl,3mf,glb,obj";
+  std::string bed = "250x210";
   std::string fit_from;
   bool quiet = false;
   bool retry = false;
@@ -27,6 +28,8 @@ struct BlocksArgs {
 int run_blocks(const BlocksArgs& a) {
   const pipeline::RunOptions ro{a.quiet, "blocks"};
   const std::set<std::string> formats = pipeline::parse_formats(a.formats);
+  gen::PrintKitOptions print;
+  print.bed_mm = gen::parse_bed(a.bed, "--bed");
   const std::string text = pipeline::scene_text(a.scene, a.sets);
   std::vector<std::string> ignored;  // simulation warnings belong to `simulate` and `run`
   const sim::SimulationSpec spec = sim::parse_simulation(text, a.scene, &ignored);
@@ -69,14 +72,14 @@ int run_blocks(const BlocksArgs& a) {
   if (a.size > 0) to.size = a.size;
   to.form_spacing = spacing;
   const pipeline::BlocksStage b =
-      pipeline::run_blocks(sc, *S, to, a.print_scale > 0 ? a.print_scale : sc.print_scale, spec.friction, ro);
+      pipeline::run_blocks(sc, *S, to, a.print_scale > 0 ? a.print_scale : sc.print_scale, spec, ro, print);
   gen::AtomicOutputDir out(a.out);
   if (fit) pipeline::write_fit_outputs(out, *fit, false);
   pipeline::write_block_outputs(out, sc, b, formats);
   out.write("report.json", pipeline::blocks_report(std::move(base), b).dump(2) + "\n");
   out.commit();
   ro.log("wrote " + a.out + "/{report.json, pattern.svg, render.png, parts.json, parts.csv" +
-         (formats.count("stl") ? ", stl/" : "") + (formats.count("3mf") ? ", kit.3mf" : "") +
+         (formats.count("stl") ? ", stl/" : "") + (formats.count("3mf") ? ", plates/" : "") +
          (formats.count("glb") ? ", blocks.glb" : "") + (formats.count("obj") ? ", blocks.obj" : "") +
          (fit ? ", thrust.obj, form.svg, force.svg}" : "}"));
   return kExitOk;
@@ -97,6 +100,7 @@ CLI::App* add_blocks_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--print-scale", args->print_scale, "Model length / real length for STL and 3MF (e.g. 0.1 for 1:10)")
       ->check(CLI::Range(1e-6, 1e3));
   cmd->add_option("--formats", args->formats, "Comma list of stl, 3mf, glb, obj (default all)");
+  cmd->add_option("--bed", args->bed, "Printer bed WxD [mm] the print kit is packed onto (default 250x210)");
   cmd->add_option("--fit-from", args->fit_from, "Reuse the fitted surface (thrust.obj) of a previous fit/blocks output folder");
   cmd->add_flag("--quiet,-q", args->quiet, "No progress on stderr");
   cmd->callback([args, &exit_code] { exit_code = guarded([&] { return run_blocks(*args); }); });

@@ -17,12 +17,15 @@ struct RunArgs {
   std::vector<std::string> sets;
   bool quiet = false, fail_on_collapse = false, retry = false;
   std::string formats = "glb,obj";
+  std::string bed = "250x210";
 };
 
 int run_target(const RunArgs& a, const std::string& text) {
   const pipeline::RunOptions ro{a.quiet, "run"};
   const std::set<std::string> formats = pipeline::parse_formats(a.formats);
-  const pipeline::TargetRun t = pipeline::run_target(text, a.scene, ro, {0, a.retry});
+  gen::PrintKitOptions print;
+  print.bed_mm = gen::parse_bed(a.bed, "--bed");
+  const pipeline::TargetRun t = pipeline::run_target(text, a.scene, ro, {0, a.retry}, print);
   const pipeline::FitStage& fit = t.fit;
   if (t.stopped_after_fit) {
     pipeline::write_failed_fit(fit, a.out, "run");
@@ -43,7 +46,7 @@ int run_target(const RunArgs& a, const std::string& text) {
          "/{report.json, thrust.obj, diagrams.json, form.svg, force.svg, pattern.svg, render.png, parts.json, parts.csv, " +
          "collapse.glb, sequence.csv, frame_*.png" + (formats.count("glb") ? ", blocks.glb" : "") +
          (formats.count("obj") ? ", blocks.obj" : "") + (formats.count("stl") ? ", stl/" : "") +
-         (formats.count("3mf") ? ", kit.3mf" : "") + "}");
+         (formats.count("3mf") ? ", plates/" : "") + "}");
   return a.fail_on_collapse && !g.load.release.stable ? kExitCollapsed : kExitOk;
 }
 
@@ -73,6 +76,7 @@ CLI::App* add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--out", args->out, "Output folder (created; written atomically)")->required();
   cmd->add_option("--set", args->sets, "Override a scene key (repeatable)");
   cmd->add_option("--formats", args->formats, "Block exports: comma list of stl, 3mf, glb, obj (default glb,obj)");
+  cmd->add_option("--bed", args->bed, "Printer bed WxD [mm] the print kit is packed onto (default 250x210)");
   cmd->add_flag("--retry", args->retry, "When the fit gives no surface, try a grid form diagram (~576 square cells), then fit.method=reciprocal; report which was used");
   cmd->add_flag("--fail-on-collapse", args->fail_on_collapse, "Exit 7 when the structure does not stand");
   cmd->add_flag("--quiet,-q", args->quiet, "No progress on stderr");

@@ -36,7 +36,7 @@ int run_verify_target(const VerifyArgs& a, const std::string& text) {
   }
   gen::TessellationOptions to = fit.scene.blocks;
   to.form_spacing = pipeline::form_spacing(fit);
-  const pipeline::BlocksStage b = pipeline::run_blocks(fit.scene, *pipeline::fitted_surface(fit), to, fit.scene.print_scale, spec.friction, ro);
+  const pipeline::BlocksStage b = pipeline::run_blocks(fit.scene, *pipeline::fitted_surface(fit), to, fit.scene.print_scale, spec, ro);
   const pipeline::GeneratedStatic st = pipeline::run_generated_static(fit.scene, b, spec, ro);
   pipeline::Json r = pipeline::blocks_report(pipeline::fit_report(fit, "verify"), b);
   r["command"] = "verify";

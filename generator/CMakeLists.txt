@@ -33,7 +33,7 @@ add_library(masonry_blocks blocks/tessellation.cpp blocks/quad_mesh.cpp blocks/c
 add_library(masonry::blocks ALIAS masonry_blocks)
 target_link_libraries(masonry_blocks PUBLIC masonry::core masonry::form PRIVATE CGAL::CGAL SuiteSparse::CHOLMOD)
 
-add_library(masonry_io io/scene.cpp io/targets.cpp io/output.cpp io/export.cpp io/form_svg.cpp)
+add_library(masonry_io io/scene.cpp io/targets.cpp io/output.cpp io/export.cpp io/print_kit.cpp io/form_svg.cpp)
 add_library(masonry::io ALIAS masonry_io)
 target_link_libraries(masonry_io PUBLIC masonry::core masonry::tna masonry::form masonry::blocks
   PRIVATE assimp::assimp nlohmann_json::nlohmann_json muparser::muparser stb TinyGLTF::TinyGLTF minizip)

@@ -46,15 +46,19 @@ void write_block_outputs(gen::AtomicOutputDir& out, const gen::Scene& sc, const 
   const auto& eo = b.export_options;
   out.write("pattern.svg", gen::blocks_plan_svg(sc.domain, t));
   out.write("render.png", gen::blocks_render_png(t, b.abutments));
-  out.write("parts.json", gen::parts_manifest_json(t, eo));
-  out.write("parts.csv", gen::parts_manifest_csv(t, eo));
+  const gen::PrintKit& kit = b.print_kit;
+  out.write("parts.json", gen::print_manifest_json(t, kit, eo));
+  out.write("parts.csv", gen::print_manifest_csv(t, kit, eo));
   if (formats.count("stl"))
-    for (size_t k = 0; k < t.solids.size(); ++k) {
+    for (size_t k = 0; k < t.solids.size(); ++k)
+      out.write("stl/" + gen::block_name(t.info[k].id) + ".stl", gen::print_stl(t, kit, int(k)));
+  if (formats.count("3mf"))
+    for (int p = 1; p <= kit.plates; ++p) {
       char name[32];
-      std::snprintf(name, sizeof name, "stl/B%04d.stl", int(k));
-      out.write(name, gen::block_stl(t.solids[k], eo.print_scale, name + 4));
+      std::snprintf(name, sizeof name, "plates/plate_%02d", p);
+      out.write(std::string(name) + ".3mf", gen::plate_3mf(t, kit, p));
+      out.write(std::string(name) + ".svg", gen::plate_svg(kit, p));
     }
-  if (formats.count("3mf")) out.write("kit.3mf", gen::kit_3mf(t, eo));
   if (formats.count("glb")) out.write("blocks.glb", gen::blocks_glb(t, b.abutments, eo));
   if (formats.count("obj")) out.write("blocks.obj", gen::blocks_obj(t, b.abutments));
 }

@@ -16,7 +16,8 @@ std::set<std::string> parse_formats(const std::string& list);
 void write_fit_outputs(gen::AtomicOutputDir& out, const FitStage& fit, bool diagrams);
 /// form_diagram.json, field.svg, form.svg of `masonry form`.
 void write_form_outputs(gen::AtomicOutputDir& out, const FormStage& f);
-/// pattern.svg, render.png, parts.json/.csv and the chosen exports (stl/, kit.3mf, blocks.glb, blocks.obj).
+/// pattern.svg, render.png, parts.json/.csv and the chosen exports (stl/B0000.stl… in the print
+/// pose, plates/plate_01.3mf + .svg map…, blocks.glb, blocks.obj).
 void write_block_outputs(gen::AtomicOutputDir& out, const gen::Scene& sc, const BlocksStage& b,
                          const std::set<std::string>& formats);
 /// frame_00.png ... frame_05.png of a recording.

@@ -175,7 +175,8 @@ double form_spacing(const FitStage& fit) {
 }
 
 BlocksStage run_blocks(const gen::Scene& sc, const gen::HeightField& surface, const gen::TessellationOptions& options,
-                       double print_scale, double friction, const RunOptions& ro) {
+                       double print_scale, const sim::SimulationSpec& spec, const RunOptions& ro,
+                       const gen::PrintKitOptions& print) {
   BlocksStage b;
   b.options = options;
   const auto& to = b.options;
@@ -202,7 +203,23 @@ BlocksStage run_blocks(const gen::Scene& sc, const gen::HeightField& surface, co
          std::to_string(m.time_total_s) + " s");
   b.export_options.print_scale = print_scale;
   b.export_options.density_kg_m3 = sc.material.density_kg_m3;
-  b.export_options.friction = friction;
+  b.export_options.friction = spec.friction;
+  b.export_options.fixed = sim::fixed_blocks(t, spec.supported_blocks == "fixed");
+  b.export_options.collision_pieces = sim::collision_pieces(t);
+  for (auto& pieces : b.export_options.collision_pieces)
+    for (auto& piece : pieces)  // outward faces, as the simulation orients them
+      if (gen::mass_properties(piece).volume < 0)
+        for (auto& face : piece.faces) std::reverse(face.begin(), face.end());
+  try {
+    b.print_kit = gen::plan_print_kit(t, print_scale, print);
+  } catch (const InvalidInput& e) {
+    throw InvalidInput(sc.path + ": /blocks/print_scale or --bed: " + e.what());
+  }
+  int misfits = 0;
+  for (const auto& p : b.print_kit.parts) misfits += !p.fits_bed;
+  ro.log("print kit: " + std::to_string(b.print_kit.plates) + " plates of " + std::to_string(int(print.bed_mm.x())) + "x" +
+         std::to_string(int(print.bed_mm.y())) + " mm" +
+         (misfits ? ", " + std::to_string(misfits) + " parts larger than the bed (alone on a plate, fits_bed false)" : ""));
   return b;
 }
 
@@ -367,7 +384,8 @@ GeneratedStatic run_generated_static(const gen::Scene& sc, const BlocksStage& b,
   return g;
 }
 
-TargetRun run_target(const std::string& text, const std::string& path, const RunOptions& ro, const FitOptions& fo) {
+TargetRun run_target(const std::string& text, const std::string& path, const RunOptions& ro, const FitOptions& fo,
+                     const gen::PrintKitOptions& print) {
   std::vector<std::string> sim_warnings;
   sim::SimulationSpec spec = sim::parse_simulation(text, path, &sim_warnings);
   ro.warn(path, sim_warnings);
@@ -384,7 +402,7 @@ TargetRun run_target(const std::string& text, const std::string& path, const Run
   const gen::Scene& sc = r.fit.scene;
   gen::TessellationOptions to = sc.blocks;
   to.form_spacing = form_spacing(r.fit);
-  r.blocks = run_blocks(sc, *fitted_surface(r.fit), to, sc.print_scale, spec.friction, ro);
+  r.blocks = run_blocks(sc, *fitted_surface(r.fit), to, sc.print_scale, spec, ro, print);
   r.statics = run_generated_static(sc, *r.blocks, spec, ro);
   r.simulation = run_generated_simulation(sc, *r.blocks, std::move(spec), ro);
   return r;

@@ -20,6 +20,7 @@
 
 #include "generator/blocks/tessellation.h"
 #include "generator/io/export.h"
+#include "generator/io/print_kit.h"
 #include "generator/io/scene.h"
 #include "generator/tna/best_fit.h"
 #include "generator/tna/metrics.h"
@@ -100,12 +101,17 @@ struct BlocksStage {
   gen::TessellationOptions options;
   gen::ShellBlocks shell;
   std::vector<gen::Block> abutments;   ///< sim::abutments(shell): static bodies behind supported faces
-  gen::ExportOptions export_options;   ///< print scale, density, friction of the simulation
+  /// print scale, density, friction of the simulation, and the physics blocks.glb carries: the
+  /// collision pieces and fixed blocks as the scene's simulation makes them (sim/)
+  gen::ExportOptions export_options;
+  gen::PrintKit print_kit;             ///< parts laid on the bed and packed onto plates
 };
-/// S → staggered blocks; any invalid solid → InvalidInput naming /blocks/thickness.
-/// `friction` is the scene's simulation friction (recorded in the exports).
+/// S → staggered blocks; any invalid solid → InvalidInput naming /blocks/thickness. `spec` is
+/// the scene's simulation (friction, supported blocks fixed or on abutments: the exports'
+/// physics); `print` the printer bed.
 BlocksStage run_blocks(const gen::Scene& sc, const gen::HeightField& surface, const gen::TessellationOptions& options,
-                       double print_scale, double friction, const RunOptions& ro);
+                       double print_scale, const sim::SimulationSpec& spec, const RunOptions& ro,
+                       const gen::PrintKitOptions& print = {});
 
 // --- Bullet on generated blocks ---------------------------------------------------------------
 
@@ -164,7 +170,7 @@ struct TargetRun {
 /// minutes of work) → fit → blocks → static verdicts (LP, contact) → Bullet. Generated shells' verdict is on motion after the
 /// gravity ramp unless the scene sets simulation.verdict_after_ramp.
 TargetRun run_target(const std::string& scene_text, const std::string& path, const RunOptions& ro,
-                     const FitOptions& fo = {});
+                     const FitOptions& fo = {}, const gen::PrintKitOptions& print = {});
 
 // --- validation assemblies ---------------------------------------------------------------------
 

@@ -9,6 +9,7 @@ packages=(
   libbullet-dev libbullet-extras-dev coinor-libclp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3  # scenes/generality/generate.py and benchmarks/generality/run.py (generality_suite.subset test)
+  chromium prusa-slicer  # real clients of the exports (tests/web: three.js in headless Chromium, slicing the print kit)
 )
 command -v node > /dev/null 2>&1 || packages+=(nodejs npm)  # glTF validator tests
 missing=()
@@ -24,8 +25,10 @@ else
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
-# Khronos glTF-Validator for the export tests (npm registry; pinned by package-lock.json)
+# Khronos glTF-Validator, three.js and playwright-core for the export tests (npm registry; pinned
+# by package-lock.json)
 here="$(cd "$(dirname "$0")/.." && pwd)"
-if [ ! -d "$here/tests/web/node_modules/gltf-validator" ]; then
+nm="$here/tests/web/node_modules"
+if [ ! -d "$nm/gltf-validator" ] || [ ! -d "$nm/three" ] || [ ! -d "$nm/playwright-core" ]; then
   (cd "$here/tests/web" && npm ci --no-audit --no-fund --loglevel=error)
 fi

@@ -11,6 +11,28 @@
 
 namespace masonry::sim {
 
+std::vector<bool> fixed_blocks(const gen::ShellBlocks& t, bool fix_supported) {
+  // pattern edges on the boundary (one block) with both ends supported: abutted faces
+  std::map<std::pair<int, int>, int> edge_count;
+  for (const auto& inf : t.info)
+    for (size_t k = 0; k < inf.polygon.size(); ++k) {
+      const int u = inf.polygon[k], v = inf.polygon[(k + 1) % inf.polygon.size()];
+      edge_count[{std::min(u, v), std::max(u, v)}]++;
+    }
+  std::vector<bool> fixed(t.info.size(), false);
+  for (size_t b = 0; b < t.info.size(); ++b) {
+    const auto& inf = t.info[b];
+    bool abutted = false;
+    for (size_t k = 0; k < inf.polygon.size(); ++k) {
+      const int u = inf.polygon[k], v = inf.polygon[(k + 1) % inf.polygon.size()];
+      abutted = abutted || (t.point_supported[size_t(u)] && t.point_supported[size_t(v)] &&
+                            edge_count[{std::min(u, v), std::max(u, v)}] == 1);
+    }
+    fixed[b] = inf.supported && (fix_supported || !abutted);
+  }
+  return fixed;
+}
+
 GeneratedAssembly assembly_from_tessellation(const gen::ShellBlocks& t, const GeneratedAssemblyOptions& o) {
   GeneratedAssembly g;
   Assembly& a = g.assembly;
@@ -19,33 +41,25 @@ GeneratedAssembly assembly_from_tessellation(const gen::ShellBlocks& t, const Ge
   if (!o.fix_supported) {
     a.supports = abutments(t);
     g.abutments = static_cast<int>(a.supports.size());
+    a.support_ids.assign(a.supports.size(), -1);
   }
-  // Pattern edges on the boundary (one block) with both ends supported: abutted faces.
-  std::map<std::pair<int, int>, int> edge_count;
-  for (const auto& inf : t.info)
-    for (size_t k = 0; k < inf.polygon.size(); ++k) {
-      const int u = inf.polygon[k], v = inf.polygon[(k + 1) % inf.polygon.size()];
-      edge_count[{std::min(u, v), std::max(u, v)}]++;
-    }
   const double depth = o.formwork_depth > 0 ? o.formwork_depth : t.thickness;
   const auto pieces = collision_pieces(t);
+  const std::vector<bool> fixed = fixed_blocks(t, o.fix_supported);
   for (size_t b = 0; b < t.solids.size(); ++b) {
     const auto& inf = t.info[b];
-    bool abutted = false;
-    for (size_t k = 0; k < inf.polygon.size(); ++k) {
-      const int u = inf.polygon[k], v = inf.polygon[(k + 1) % inf.polygon.size()];
-      abutted = abutted || (t.point_supported[size_t(u)] && t.point_supported[size_t(v)] && edge_count[{std::min(u, v), std::max(u, v)}] == 1);
-    }
-    if (inf.supported && (o.fix_supported || !abutted)) {
+    if (fixed[b]) {
       // a fixed block collides like a dynamic one: as its convex pieces when it has them
       if (o.fixed_as_pieces && b < pieces.size() && !pieces[b].empty()) {
         for (gen::Block piece : pieces[b]) {
           if (gen::mass_properties(piece).volume < 0)
             for (auto& face : piece.faces) std::reverse(face.begin(), face.end());
           a.supports.push_back(std::move(piece));
+          a.support_ids.push_back(inf.id);
         }
       } else {
         a.supports.push_back(t.solids[b]);
+        a.support_ids.push_back(inf.id);
       }
       ++g.fixed_springers;
       continue;
@@ -55,6 +69,7 @@ GeneratedAssembly assembly_from_tessellation(const gen::ShellBlocks& t, const Ge
     g.compound_blocks += a.block_pieces.back().size() > 1;
     g.collision_pieces += std::max<int>(1, static_cast<int>(a.block_pieces.back().size()));
     g.tessellation_block.push_back(static_cast<int>(b));
+    a.block_ids.push_back(inf.id);
     a.formwork.push_back(formwork_slab(t, static_cast<int>(b), depth));
     a.formwork_directions.emplace_back(0.0, 0.0, -1.0);
     g.max_concavity = std::max(g.max_concavity, inf.concavity);

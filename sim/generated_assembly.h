@@ -35,6 +35,11 @@ struct GeneratedAssembly {
   int collision_pieces = 0;     ///< convex shapes of all dynamic blocks
 };
 
+/// Per block of the tessellation: true when it is fixed in place (a static body): every
+/// supported block (fix_supported), or the supported blocks without a supported boundary face
+/// (springers on interior walls or pillars; the others rest on abutments).
+std::vector<bool> fixed_blocks(const gen::ShellBlocks& t, bool fix_supported);
+
 /// Blocks = the tessellation's solids; supports = every supported block (fix_supported), or
 /// the abutments plus the supported blocks without a supported boundary face (springers on
 /// interior walls or pillars);

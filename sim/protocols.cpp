@@ -68,6 +68,7 @@ struct Scene {
   double time_unit = 1.0;            // model seconds per simulated second
   double weight = 0.0;               // [N], scaled model
   double g = 9.81;
+  double load_factor = 0.0;          // point load / weight applied now (recorded per frame)
 
   Scene(const Assembly& a, const SimSettings& s) : world(make_def(a, s)) {
     if (a.blocks.empty()) throw InvalidInput("assembly has no blocks");
@@ -125,6 +126,7 @@ struct Scene {
       f.position.push_back(st.position / scale);
       f.rotation.push_back(st.orientation * initial_rotation[b].conjugate());
     }
+    f.load_N = load_factor * weight / (scale * scale * scale);
     rec->frames.push_back(std::move(f));
   }
   std::vector<Eigen::Quaterniond> initial_rotation;
@@ -134,6 +136,7 @@ struct Scene {
     if (!rec) return;
     rec->initial_centroid.clear();
     for (const auto& x : x0) rec->initial_centroid.push_back(x / scale);
+    rec->weight_N = weight / (scale * scale * scale);
   }
 };
 
@@ -153,6 +156,20 @@ double run_for(Scene& sc, const SimSettings& s, double seconds, Recording* rec, 
     if (stop()) return (i + 1) * dt;
   }
   return steps * dt;
+}
+
+// Recorded runs only, after a collapse was decided: the sequence goes on with `each` (the loads
+// held) until the blocks rest (kinetic energy below 1e-6 W L after 0.25 s), a block is 3 L
+// away (it left the scene) or aftermath_s is up. Nothing of a verdict is measured here.
+template <class Each>
+void aftermath(Scene& sc, const SimSettings& s, Recording* rec, Each each) {
+  if (!rec || !(s.aftermath_s > 0)) return;
+  const double t0 = sc.world.time_s();
+  run_for(sc, s, s.aftermath_s, rec, each, [&] {
+    return sc.max_disp() > 3 * sc.L ||
+           (sc.world.time_s() - t0 > 0.25 && sc.world.kinetic_energy() < 1e-6 * sc.weight * sc.L);
+  });
+  sc.record(rec);
 }
 
 StabilityReport release(Scene& sc, const SimSettings& s, Recording* rec) {
@@ -220,6 +237,7 @@ StabilityReport release(Scene& sc, const SimSettings& s, Recording* rec) {
   r.residual_kinetic_energy_J = sc.world.kinetic_energy() / std::pow(sc.scale, 4);  // m ~ s^3, v^2 ~ s
   r.simulated_s = t * sc.time_unit;
   r.state_hash = sc.world.state_hash();
+  if (!r.stable) aftermath(sc, s, rec, [](double) {});
   r.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
   return r;
 }
@@ -293,6 +311,7 @@ std::pair<bool, double> ramp_until_collapse(Scene& sc, const SimSettings& s, dou
           },
           [&] { return sc.max_disp() > threshold; });
   const bool collapsed = sc.max_disp() > threshold;
+  if (collapsed) aftermath(sc, s, rec, [&](double) { apply(lambda); });
   return {collapsed, collapsed ? lambda : cap};
 }
 
@@ -307,12 +326,14 @@ LoadReport run_point_load(const Assembly& a, const SimSettings& s, int block, Re
   LoadReport r;
   r.block = block >= 0 ? block : (a.load_block >= 0 ? a.load_block : static_cast<int>(a.blocks.size()) / 2);
   if (r.block >= static_cast<int>(a.blocks.size())) throw InvalidInput("load block out of range");
+  if (rec) rec->load_block = r.block;
   r.release = release(sc, s, rec);
   if (!r.release.stable) {
     r.collapsed = true;
   } else {
     std::tie(r.collapsed, r.collapse_load_factor) =
         ramp_until_collapse(sc, s, s.load_rate, s.max_load_factor, rec, [&](double lambda) {
+          sc.load_factor = lambda;
           sc.world.apply_force(sc.blocks[r.block], Eigen::Vector3d(0, 0, -lambda * sc.weight));
         });
     r.collapse_load_N = r.collapse_load_factor * r.release.total_weight_N;

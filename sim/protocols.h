@@ -37,6 +37,10 @@ struct SimSettings {
   double tilt_rate = 0.02;                 // tilt: λ = a/g per second
   double max_tilt = 2.0;
   double sample_rate_hz = 30.0;            // recorded sequence
+  double aftermath_s = 4.0;                // recorded runs only: after the collapse criterion the
+                                           // sequence goes on (loads held) until the blocks rest,
+                                           // one is 3 L away or this time is up, so the recording
+                                           // shows the collapse; every verdict is taken before it
   double convex_tolerance = 0.5;           // blocks are simulated as their convex hulls; blocks whose
                                            // concavity (max depth of a vertex outside a face plane
                                            // over the block size) exceeds this are rejected. Shell
@@ -59,11 +63,14 @@ struct Frame {
   double time_s = 0.0;                      // model time [s]
   std::vector<Eigen::Vector3d> position;    // per block: centroid
   std::vector<Eigen::Quaterniond> rotation; // per block: rotation from the initial pose
+  double load_N = 0.0;                      // point load on the recording's load block [N]
 };
 
 struct Recording {
   std::vector<Frame> frames;
   std::vector<Eigen::Vector3d> initial_centroid;
+  int load_block = -1;                      // block (of the assembly) under the point load, -1: none
+  double weight_N = 0.0;                    // total weight of the dynamic blocks
 };
 
 struct StabilityReport {

@@ -6,6 +6,7 @@
 
 #include <cstdio>
 #include <cstring>
+#include <map>
 #include <sstream>
 #include "generator/core/errors.h"
 
@@ -53,6 +54,59 @@ std::string recording_json(const Recording& rec) {
   return s.str();
 }
 
+namespace {
+
+// Unit arrow along -z with its tip at the origin (the point-load marker).
+gen::Block load_arrow() {
+  constexpr int n = 12;
+  constexpr double cone_r = 0.12, cone_h = 0.35, shaft_r = 0.04;
+  gen::Block b;
+  b.vertices.resize(1 + 3 * n, 3);
+  b.vertices.row(0) << 0, 0, 0;
+  for (int k = 0; k < n; ++k) {
+    const double a = 2 * M_PI * k / n;
+    b.vertices.row(1 + k) << cone_r * std::cos(a), cone_r * std::sin(a), cone_h;
+    b.vertices.row(1 + n + k) << shaft_r * std::cos(a), shaft_r * std::sin(a), cone_h;
+    b.vertices.row(1 + 2 * n + k) << shaft_r * std::cos(a), shaft_r * std::sin(a), 1.0;
+  }
+  std::vector<int> cone_base, shaft_top;
+  for (int k = 0; k < n; ++k) {
+    const int k1 = (k + 1) % n;
+    b.faces.push_back({0, 1 + k1, 1 + k});
+    b.faces.push_back({1 + n + k, 1 + n + k1, 1 + 2 * n + k1, 1 + 2 * n + k});
+    cone_base.push_back(1 + k);
+    shaft_top.push_back(1 + 2 * n + k);
+  }
+  b.faces.push_back(cone_base);
+  b.faces.push_back(shaft_top);
+  return b;
+}
+
+int float_accessor(tinygltf::Model& m, const std::vector<float>& v, int type, size_t count) {
+  return add_accessor(m, add_view(m, v.data(), v.size() * 4, 0), TINYGLTF_COMPONENT_TYPE_FLOAT, type, count);
+}
+
+void add_channel(tinygltf::Animation& anim, int input, int output, int node, const char* path) {
+  tinygltf::AnimationSampler sm;
+  sm.input = input;
+  sm.output = output;
+  sm.interpolation = "LINEAR";
+  anim.samplers.push_back(sm);
+  tinygltf::AnimationChannel ch;
+  ch.sampler = static_cast<int>(anim.samplers.size() - 1);
+  ch.target_node = node;
+  ch.target_path = path;
+  anim.channels.push_back(ch);
+}
+
+double top_offset(const gen::Block& b, const Eigen::Vector3d& centroid) {
+  double z = -INFINITY;
+  for (Eigen::Index v = 0; v < b.vertices.rows(); ++v) z = std::max(z, b.vertices(v, 2) - centroid.z());
+  return z;
+}
+
+}  // namespace
+
 std::string recording_glb(const Assembly& a, const Recording& rec) {
   tinygltf::Model m;
   m.asset.version = "2.0";
@@ -62,31 +116,90 @@ std::string recording_glb(const Assembly& a, const Recording& rec) {
   const int ground = add_material(m, "support", 0.45, 0.45, 0.48);
   tinygltf::Scene scene;
   std::vector<int> block_nodes;
+  auto push = [&](tinygltf::Node n) {
+    m.nodes.push_back(std::move(n));
+    scene.nodes.push_back(static_cast<int>(m.nodes.size() - 1));
+    return static_cast<int>(m.nodes.size() - 1);
+  };
   for (size_t b = 0; b < a.blocks.size(); ++b) {
     const gen::MassProperties mp = gen::mass_properties(a.blocks[b]);
     tinygltf::Node n;
-    n.name = "block_" + std::to_string(b);
+    n.name = gen::block_name(a.block_id(b));
     n.mesh = add_block_mesh(m, a.blocks[b], mp.centroid, stone);
-    n.translation = {mp.centroid.x(), mp.centroid.y(), mp.centroid.z()};
+    n.translation = translation(mp.centroid);
     tinygltf::Value::Object extras;
-    extras["id"] = tinygltf::Value(static_cast<int>(b));
+    extras["id"] = tinygltf::Value(a.block_id(b));
     extras["volume_m3"] = tinygltf::Value(mp.volume);
     extras["mass_kg"] = tinygltf::Value(mp.volume * a.density_kg_m3);
     extras["friction"] = tinygltf::Value(a.friction);
     n.extras = tinygltf::Value(extras);
-    m.nodes.push_back(n);
-    block_nodes.push_back(static_cast<int>(m.nodes.size() - 1));
-    scene.nodes.push_back(block_nodes.back());
+    block_nodes.push_back(push(std::move(n)));
   }
+  // supports: the model's fixed blocks under their ids (all pieces of one block in one node),
+  // abutments and ground as support_N
+  std::map<int, std::vector<const gen::Block*>> fixed;
   for (size_t s = 0; s < a.supports.size(); ++s) {
+    if (a.support_id(s) >= 0) {
+      fixed[a.support_id(s)].push_back(&a.supports[s]);
+      continue;
+    }
     tinygltf::Node n;
     n.name = "support_" + std::to_string(s);
     n.mesh = add_block_mesh(m, a.supports[s], Eigen::Vector3d::Zero(), ground);
     tinygltf::Value::Object extras;
     extras["static"] = tinygltf::Value(true);
     n.extras = tinygltf::Value(extras);
-    m.nodes.push_back(n);
-    scene.nodes.push_back(static_cast<int>(m.nodes.size() - 1));
+    push(std::move(n));
+  }
+  for (const auto& [id, parts] : fixed) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    double vol = 0;
+    for (const gen::Block* p : parts) {
+      const gen::MassProperties mp = gen::mass_properties(*p);
+      c += mp.volume * mp.centroid, vol += mp.volume;
+    }
+    c /= vol;
+    tinygltf::Node n;
+    n.name = gen::block_name(id);
+    n.mesh = add_blocks_mesh(m, parts, c, stone);
+    n.translation = translation(c);
+    tinygltf::Value::Object extras;
+    extras["id"] = tinygltf::Value(id);
+    extras["static"] = tinygltf::Value(true);
+    extras["fixed"] = tinygltf::Value(true);
+    extras["volume_m3"] = tinygltf::Value(vol);
+    extras["mass_kg"] = tinygltf::Value(vol * a.density_kg_m3);
+    n.extras = tinygltf::Value(extras);
+    push(std::move(n));
+  }
+  const bool loaded = rec.load_block >= 0 && size_t(rec.load_block) < a.blocks.size() && !rec.frames.empty();
+  int load_node = -1;
+  double top = 0, max_load = 0;
+  if (loaded) {
+    for (const auto& f : rec.frames) max_load = std::max(max_load, f.load_N);
+    const gen::Block& lb = a.blocks[size_t(rec.load_block)];
+    top = top_offset(lb, gen::mass_properties(lb).centroid);
+    tinygltf::Node n;
+    n.name = "point_load";
+    const int red = add_material(m, "load", 0.85, 0.1, 0.1);
+    m.materials[size_t(red)].doubleSided = true;
+    n.mesh = add_block_mesh(m, load_arrow(), Eigen::Vector3d::Zero(), red);
+    n.translation = translation(rec.frames.front().position[size_t(rec.load_block)] + Eigen::Vector3d(0, 0, top));
+    n.scale.assign(3, 1e-3 * 0.2 * a.span_m);
+    tinygltf::Value::Object extras;
+    tinygltf::Value::Array ts, ls;
+    for (const auto& f : rec.frames) {
+      ts.push_back(tinygltf::Value(f.time_s - rec.frames.front().time_s));
+      ls.push_back(tinygltf::Value(f.load_N));
+    }
+    extras["kind"] = tinygltf::Value(std::string("point_load"));
+    extras["block_id"] = tinygltf::Value(a.block_id(size_t(rec.load_block)));
+    extras["weight_N"] = tinygltf::Value(rec.weight_N);
+    extras["times_s"] = tinygltf::Value(ts);
+    extras["load_N"] = tinygltf::Value(ls);
+    extras["note"] = tinygltf::Value(std::string("arrow length proportional to the load (longest at the largest load)"));
+    n.extras = tinygltf::Value(extras);
+    load_node = push(std::move(n));
   }
   if (!rec.frames.empty()) {
     std::vector<float> times;
@@ -98,26 +211,25 @@ std::string recording_glb(const Assembly& a, const Recording& rec) {
     for (size_t b = 0; b < a.blocks.size(); ++b) {
       std::vector<float> tr, rot;
       for (const auto& f : rec.frames) {
-        for (int i = 0; i < 3; ++i) tr.push_back(static_cast<float>(f.position[b][i]));
-        const auto& q = f.rotation[b];
+        const Eigen::Vector3d p = to_gltf(f.position[b]);
+        for (int i = 0; i < 3; ++i) tr.push_back(static_cast<float>(p[i]));
+        const Eigen::Quaterniond q = to_gltf(f.rotation[b]);
         for (double c : {q.x(), q.y(), q.z(), q.w()}) rot.push_back(static_cast<float>(c));
       }
-      const int tra = add_accessor(m, add_view(m, tr.data(), tr.size() * 4, 0), TINYGLTF_COMPONENT_TYPE_FLOAT,
-                                   TINYGLTF_TYPE_VEC3, rec.frames.size());
-      const int rota = add_accessor(m, add_view(m, rot.data(), rot.size() * 4, 0), TINYGLTF_COMPONENT_TYPE_FLOAT,
-                                    TINYGLTF_TYPE_VEC4, rec.frames.size());
-      for (int k = 0; k < 2; ++k) {
-        tinygltf::AnimationSampler sm;
-        sm.input = ta;
-        sm.output = k == 0 ? tra : rota;
-        sm.interpolation = "LINEAR";
-        anim.samplers.push_back(sm);
-        tinygltf::AnimationChannel ch;
-        ch.sampler = static_cast<int>(anim.samplers.size() - 1);
-        ch.target_node = block_nodes[b];
-        ch.target_path = k == 0 ? "translation" : "rotation";
-        anim.channels.push_back(ch);
+      add_channel(anim, ta, float_accessor(m, tr, TINYGLTF_TYPE_VEC3, rec.frames.size()), block_nodes[b], "translation");
+      add_channel(anim, ta, float_accessor(m, rot, TINYGLTF_TYPE_VEC4, rec.frames.size()), block_nodes[b], "rotation");
+    }
+    if (loaded) {
+      const double len = 0.2 * a.span_m;
+      std::vector<float> tr, sc;
+      for (const auto& f : rec.frames) {
+        const Eigen::Vector3d p = to_gltf(f.position[size_t(rec.load_block)] + Eigen::Vector3d(0, 0, top));
+        for (int i = 0; i < 3; ++i) tr.push_back(static_cast<float>(p[i]));
+        const double k = max_load > 0 ? len * std::max(1e-3, f.load_N / max_load) : 1e-3 * len;
+        for (int i = 0; i < 3; ++i) sc.push_back(static_cast<float>(k));
       }
+      add_channel(anim, ta, float_accessor(m, tr, TINYGLTF_TYPE_VEC3, rec.frames.size()), load_node, "translation");
+      add_channel(anim, ta, float_accessor(m, sc, TINYGLTF_TYPE_VEC3, rec.frames.size()), load_node, "scale");
     }
     m.animations.push_back(anim);
   }
@@ -149,28 +261,48 @@ std::vector<std::string> recording_png_frames(const Assembly& a, const Recording
     const size_t fi = count == 1 ? rec.frames.size() - 1 : (rec.frames.size() - 1) * k / (count - 1);
     const Frame& fr = rec.frames[fi];
     raster::Image img(width, height, 255);
+    const double bias = 2e-3 * (hi - lo).maxCoeff();
     auto draw = [&](const gen::Block& b, const Eigen::Quaterniond& q, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
-                    const Eigen::Vector3d& colour) {
+                    const Eigen::Vector3d& colour, double size = 1.0, bool edges = true) {
+      auto screen = [&](const Eigen::Vector3d& p) {
+        const Eigen::Vector3d q2 = view(p);
+        return Eigen::Vector3d((q2.x() - lo.x()) * scale, (hi.y() - q2.y()) * scale, q2.z());
+      };
       for (const auto& f : b.faces) {
         std::vector<Eigen::Vector3d> w;
-        for (int v : f) w.push_back(to + q * (b.vertices.row(v).transpose() - from));
+        for (int v : f) w.push_back(to + q * (size * (b.vertices.row(v).transpose() - from)));
         Eigen::Vector3d n = Eigen::Vector3d::Zero();
         for (size_t i = 0; i < w.size(); ++i) n += w[i].cross(w[(i + 1) % w.size()]);
         if (n.norm() <= 0) continue;
         n.normalize();
-        const double shade = 0.3 + 0.7 * std::max(0.0, n.dot(light));
+        const double shade = 0.3 + 0.7 * std::abs(n.dot(light));
         const Eigen::Vector3d c = colour * std::clamp(shade, 0.2, 1.0);
         std::vector<Eigen::Vector3d> s;
-        for (const auto& p : w) {
-          const Eigen::Vector3d q2 = view(p);
-          s.emplace_back((q2.x() - lo.x()) * scale, (hi.y() - q2.y()) * scale, q2.z());
-        }
+        for (const auto& p : w) s.push_back(screen(p));
         for (size_t t = 1; t + 1 < s.size(); ++t) raster::fill_triangle(img, s[0], s[t], s[t + 1], c);  // fan
       }
+      if (!edges) return;
+      for (const auto& f : b.faces)  // joints and outlines
+        for (size_t i = 0; i < f.size(); ++i) {
+          const Eigen::Vector3d p0 = to + q * (size * (b.vertices.row(f[i]).transpose() - from));
+          const Eigen::Vector3d p1 = to + q * (size * (b.vertices.row(f[(i + 1) % f.size()]).transpose() - from));
+          raster::draw_line(img, screen(p0), screen(p1), {0.22, 0.2, 0.18}, bias, width >= 1000 ? 2.0 : 1.0);
+        }
     };
-    for (const auto& b : a.supports) draw(b, Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), {0.55, 0.55, 0.58});
+    for (size_t s = 0; s < a.supports.size(); ++s)
+      draw(a.supports[s], Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+           a.support_id(s) >= 0 ? Eigen::Vector3d(0.72, 0.66, 0.56) : Eigen::Vector3d(0.55, 0.55, 0.58));
     for (size_t b = 0; b < a.blocks.size(); ++b)
       draw(a.blocks[b], fr.rotation[b], rec.initial_centroid[b], fr.position[b], {0.85, 0.74, 0.58});
+    if (rec.load_block >= 0 && size_t(rec.load_block) < a.blocks.size() && fr.load_N > 0) {  // the point load
+      double max_load = 0;
+      for (const auto& f : rec.frames) max_load = std::max(max_load, f.load_N);
+      const gen::Block& lb = a.blocks[size_t(rec.load_block)];
+      const Eigen::Vector3d tip =
+          fr.position[size_t(rec.load_block)] + Eigen::Vector3d(0, 0, top_offset(lb, gen::mass_properties(lb).centroid));
+      draw(load_arrow(), Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero(), tip, {0.85, 0.1, 0.1},
+           0.2 * a.span_m * std::max(0.05, fr.load_N / max_load), false);
+    }
     std::string png = raster::encode_png(img);
     out.push_back(std::move(png));
   }

@@ -1,7 +1,11 @@
 #pragma once
-// Recorded sequences as files: CSV and JSON (block transforms per frame) and a GLB with one
-// node per block (origin at its centroid), supports as static nodes, and one animation with
-// translation + rotation channels per block (three.js and Blender play it).
+// Recorded sequences as files: CSV and JSON (block transforms per frame, the toolkit's Z-up
+// frame) and a GLB (glTF's +Y-up frame, metres, see gltf_util.h) with one node per block
+// named and numbered as in parts.json/blocks.glb (Assembly::block_ids: "B0007", extras.id 7),
+// fixed springers as static nodes under their own ids, abutments/ground as support_N, and one
+// animation "collapse" with translation + rotation channels per block (three.js and Blender
+// play it); a point-load run adds a "point_load" arrow node that follows the loaded block,
+// its length growing with the load, its extras holding the load [N] per frame.
 #include <string>
 #include <vector>
 
@@ -18,8 +22,9 @@ std::string recording_json(const Recording& rec);
 std::string recording_glb(const Assembly& a, const Recording& rec);
 
 /// `count` PNG frames (evenly spaced over the recording, the last one included) of the blocks
-/// and supports: orthographic elevation from -y, slightly raised, flat shaded, z-buffered.
+/// and supports: orthographic elevation from -y, slightly raised, flat shaded, z-buffered,
+/// joints and outlines drawn as lines, the point load as a red arrow scaled by its magnitude.
 std::vector<std::string> recording_png_frames(const Assembly& a, const Recording& rec, int count = 6,
-                                              int width_px = 640);
+                                              int width_px = 1280);
 
 }  // namespace masonry::sim

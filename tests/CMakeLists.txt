@@ -51,6 +51,26 @@ gtest_discover_tests(verify_tests DISCOVERY_TIMEOUT 60)
 add_test(NAME gltf_validator.blocks_glb
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/web/check_blocks_glb.sh $<TARGET_FILE:masonry> ${PROJECT_SOURCE_DIR})
 
+# The files of one small `masonry run` opened by the programs users open them with (issue 14):
+# the Khronos validator, three.js GLTFLoader in headless Chromium, PrusaSlicer's CLI, and a
+# standard-library reader that checks one block numbering across all files. A client that is
+# not installed makes its test SKIP (return code 77), never pass.
+set(EXPORTS_RUN ${CMAKE_CURRENT_BINARY_DIR}/exports-run)
+add_test(NAME exports.run
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/web/run_exports.sh $<TARGET_FILE:masonry> ${PROJECT_SOURCE_DIR} ${EXPORTS_RUN})
+set_tests_properties(exports.run PROPERTIES FIXTURES_SETUP exports_run TIMEOUT 900)
+add_test(NAME exports.one_numbering COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/web/check_ids.py ${EXPORTS_RUN})
+add_test(NAME exports.khronos_validator
+         COMMAND bash -c "node ${CMAKE_CURRENT_SOURCE_DIR}/web/validate_gltf.js ${EXPORTS_RUN}/blocks.glb && node ${CMAKE_CURRENT_SOURCE_DIR}/web/validate_gltf.js ${EXPORTS_RUN}/collapse.glb")
+add_test(NAME exports.threejs_blocks
+         COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/web/threejs_check.js ${EXPORTS_RUN}/blocks.glb --parts ${EXPORTS_RUN}/parts.json --expect-up-y)
+add_test(NAME exports.threejs_collapse
+         COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/web/threejs_check.js ${EXPORTS_RUN}/collapse.glb --parts ${EXPORTS_RUN}/parts.json --expect-up-y)
+add_test(NAME exports.prusaslicer_plates
+         COMMAND bash -c "bash ${CMAKE_CURRENT_SOURCE_DIR}/web/slice_check.sh ${EXPORTS_RUN}/gcode ${EXPORTS_RUN}/plates/*.3mf && bash ${CMAKE_CURRENT_SOURCE_DIR}/web/slice_check.sh --first-layer ${EXPORTS_RUN}/plates/*.3mf")
+set_tests_properties(exports.one_numbering exports.khronos_validator exports.threejs_blocks exports.threejs_collapse
+                     exports.prusaslicer_plates PROPERTIES FIXTURES_REQUIRED exports_run SKIP_RETURN_CODE 77 TIMEOUT 600)
+
 # The generality suite (issue 19): scenes generated from a fixed seed by scenes/generality/generate.py,
 # a fast subset run through `masonry blocks` (benchmarks/generality/run.py; the whole suite is a
 # benchmark, see benchmarks/results/2core-x86_64/generality.md). Each must pass: self-supporting,

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdio>
 
 namespace masonry::gen {
 
@@ -69,6 +70,12 @@ Block box_block(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
   for (int i = 0; i < 8; ++i)
     b.vertices.row(i) << ((i & 1) ? hi.x() : lo.x()), ((i & 2) ? hi.y() : lo.y()), ((i & 4) ? hi.z() : lo.z());
   b.faces = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  return b;
+}
+
+std::string block_name(int id) {
+  char b[16];
+  std::snprintf(b, sizeof b, "B%04d", id);
   return b;
 }
 

@@ -55,6 +55,16 @@ struct BlockAssembly {
   double characteristic_length_m = 1.0;  // R of an arch, span scale: displacement reference
   double span_m = 1.0;           // report displacements over this
   int load_block = -1;           // default block for the point-load protocol (-1: middle)
+  /// Ids the exports name bodies by (collapse.glb, frames), so every file of a run numbers a
+  /// block the same way (parts.json, blocks.glb, STL names): block b is block_ids[b] (empty:
+  /// b); support s is the model's block support_ids[s] (a fixed springer, possibly one of its
+  /// pieces) or -1 (an abutment or the ground; empty: all -1).
+  std::vector<int> block_ids, support_ids;
+  int block_id(size_t b) const { return b < block_ids.size() ? block_ids[b] : static_cast<int>(b); }
+  int support_id(size_t s) const { return s < support_ids.size() ? support_ids[s] : -1; }
 };
+
+/// The one name of block `id` in every export: "B0000", "B0001", ...
+std::string block_name(int id);
 
 }  // namespace masonry::gen

@@ -36,6 +36,28 @@ void fill_triangle(Image& img, const Eigen::Vector3d& a, const Eigen::Vector3d& 
     }
 }
 
+void draw_line(Image& img, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& colour,
+               double depth_bias, double width) {
+  const double len = std::hypot(b.x() - a.x(), b.y() - a.y());
+  if (!std::isfinite(len)) return;
+  const int n = std::max(1, int(std::ceil(2 * len)));
+  const int r = std::max(0, int(std::floor(0.5 * (width - 1))));
+  unsigned char rgb[3];
+  for (int ch = 0; ch < 3; ++ch) rgb[ch] = static_cast<unsigned char>(255 * std::clamp(colour[ch], 0.0, 1.0));
+  for (int k = 0; k <= n; ++k) {
+    const Eigen::Vector3d p = a + (b - a) * (double(k) / n);
+    const int cx = int(std::floor(p.x())), cy = int(std::floor(p.y()));
+    for (int y = cy - r; y <= cy + r; ++y)
+      for (int x = cx - r; x <= cx + r; ++x) {
+        if (x < 0 || y < 0 || x >= img.width || y >= img.height) continue;
+        const size_t i = size_t(y) * size_t(img.width) + size_t(x);
+        if (p.z() > img.depth[i] + depth_bias) continue;
+        img.depth[i] = std::min(img.depth[i], p.z());
+        for (int ch = 0; ch < 3; ++ch) img.rgb[3 * i + size_t(ch)] = rgb[ch];
+      }
+  }
+}
+
 std::string encode_png(const Image& img) {
   std::string png;
   stbi_write_png_to_func(

@@ -20,6 +20,11 @@ struct Image {
 void fill_triangle(Image& img, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
                    const Eigen::Vector3d& colour);
 
+/// Draws the segment a-b (pixels, y down, z = depth), `width` pixels wide, where it is no
+/// farther than what is there plus `depth_bias` (edges of a face drawn over that face).
+void draw_line(Image& img, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& colour,
+               double depth_bias, double width = 1.0);
+
 /// PNG bytes of the image (stb_image_write).
 std::string encode_png(const Image& img);
 

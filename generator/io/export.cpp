@@ -1,8 +1,5 @@
 #include "generator/io/export.h"
 
-#include <minizip/zip.h>
-#include <unistd.h>
-
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -18,12 +15,6 @@
 namespace masonry::gen {
 namespace {
 
-std::string block_name(int id) {
-  char b[16];
-  std::snprintf(b, sizeof b, "B%04d", id);
-  return b;
-}
-
 Eigen::Vector3d course_colour(int course) {
   static const double pal[8][3] = {{0.80, 0.45, 0.30}, {0.85, 0.70, 0.40}, {0.55, 0.65, 0.45}, {0.45, 0.60, 0.75},
                                    {0.70, 0.55, 0.75}, {0.85, 0.55, 0.55}, {0.60, 0.75, 0.70}, {0.75, 0.70, 0.60}};
@@ -37,19 +28,6 @@ std::string hex(const Eigen::Vector3d& c) {
   return b;
 }
 
-Eigen::Vector3d up_of(const ShellBlocks& t, int b) {
-  Eigen::Vector3d n = Eigen::Vector3d::Zero();
-  for (int v : t.info[size_t(b)].polygon) n += t.normals.row(v).transpose();
-  return n.normalized();
-}
-
-template <class T>
-void put(std::string& s, T v) {
-  char b[sizeof(T)];
-  std::memcpy(b, &v, sizeof(T));
-  s.append(b, sizeof(T));
-}
-
 std::string num(double v) {
   char b[32];
   std::snprintf(b, sizeof b, "%.9g", v);
@@ -58,140 +36,82 @@ std::string num(double v) {
 
 }  // namespace
 
-std::string block_stl(const Block& b, double print_scale, const std::string& name) {
-  std::string s(80, '\0');
-  const std::string head = "masonry " + name + " (mm)";
-  std::memcpy(s.data(), head.data(), std::min<size_t>(80, head.size()));
-  std::uint32_t n = 0;
-  for (const auto& f : b.faces) n += std::uint32_t(f.size() - 2);
-  put(s, n);
-  const double k = 1000.0 * print_scale;
-  for (const auto& f : b.faces)
-    for (size_t i = 1; i + 1 < f.size(); ++i) {
-      const Eigen::Vector3d a = b.vertices.row(f[0]), c = b.vertices.row(f[i]), d = b.vertices.row(f[i + 1]);
-      const Eigen::Vector3d nn = (c - a).cross(d - a).normalized();
-      for (int j = 0; j < 3; ++j) put(s, float(nn[j]));
-      for (const Eigen::Vector3d& p : {a, c, d})
-        for (int j = 0; j < 3; ++j) put(s, float(k * p[j]));
-      put(s, std::uint16_t(0));
-    }
-  return s;
-}
+namespace {
 
-std::string parts_manifest_json(const ShellBlocks& t, const ExportOptions& o) {
-  nlohmann::ordered_json j;
-  j["format"] = "masonry-parts/1";
-  j["units"] = {{"length", "mm"}, {"mass", "kg"}, {"print_scale", o.print_scale}};
-  auto parts = nlohmann::ordered_json::array();
-  for (size_t b = 0; b < t.info.size(); ++b) {
-    const auto& inf = t.info[b];
-    const double vol_print = inf.mass.volume * std::pow(o.print_scale, 3);
-    const Eigen::Vector3d up = up_of(t, int(b));
-    parts.push_back({{"id", inf.id},
-                     {"name", block_name(inf.id)},
-                     {"course", inf.course},
-                     {"mass_kg", inf.mass.volume * o.density_kg_m3},
-                     {"volume_m3", inf.mass.volume},
-                     {"print_volume_mm3", vol_print * 1e9},
-                     {"centroid_mm", {1000 * o.print_scale * inf.mass.centroid.x(), 1000 * o.print_scale * inf.mass.centroid.y(),
-                                      1000 * o.print_scale * inf.mass.centroid.z()}},
-                     {"neighbours", inf.neighbours},
-                     {"supported", inf.supported},
-                     {"convex", inf.convex},
-                     {"suggested_orientation", {{"rule", "intrados down"}, {"up", {up.x(), up.y(), up.z()}}}},
-                     {"file", block_name(inf.id) + ".stl"}});
-  }
-  j["parts"] = parts;
-  return j.dump(1) + "\n";
-}
+// Physics of one body in both drafts engines read: OMI_physics_body/OMI_physics_shape and
+// KHR_physics_rigid_bodies (colliders as convex hulls of collision meshes). `motion` on the
+// body's node (dynamic: with its mass; static bodies have colliders and no KHR motion),
+// colliders on the node itself (one convex shape) or on child nodes (one per convex piece).
+struct PhysicsWriter {
+  tinygltf::Model& m;
+  tinygltf::Value::Array omi_shapes;
 
-std::string parts_manifest_csv(const ShellBlocks& t, const ExportOptions& o) {
-  std::ostringstream s;
-  s << "id,name,course,mass_kg,volume_m3,supported,convex,neighbours,up_x,up_y,up_z\n";
-  for (size_t b = 0; b < t.info.size(); ++b) {
-    const auto& inf = t.info[b];
-    std::string nb;
-    for (int n : inf.neighbours) {
-      if (!nb.empty()) nb.push_back(' ');
-      nb.append(std::to_string(n));
-    }
-    const Eigen::Vector3d up = up_of(t, int(b));
-    s << inf.id << "," << block_name(inf.id) << "," << inf.course << "," << num(inf.mass.volume * o.density_kg_m3) << ","
-      << num(inf.mass.volume) << "," << inf.supported << "," << inf.convex << "," << nb << "," << num(up.x()) << ","
-      << num(up.y()) << "," << num(up.z()) << "\n";
+  int shape(int mesh) {
+    tinygltf::Value::Object sh, conv;
+    sh["type"] = tinygltf::Value(std::string("convex"));
+    conv["mesh"] = tinygltf::Value(mesh);
+    sh["convex"] = tinygltf::Value(conv);
+    omi_shapes.push_back(tinygltf::Value(sh));
+    return static_cast<int>(omi_shapes.size() - 1);
   }
-  return s.str();
-}
+  void collider(tinygltf::Node& n, int mesh) {
+    tinygltf::Value::Object omi = n.extensions.count("OMI_physics_body") ? n.extensions["OMI_physics_body"].Get<tinygltf::Value::Object>()
+                                                                          : tinygltf::Value::Object{};
+    tinygltf::Value::Object oc;
+    oc["shape"] = tinygltf::Value(shape(mesh));
+    omi["collider"] = tinygltf::Value(oc);
+    n.extensions["OMI_physics_body"] = tinygltf::Value(omi);
+    tinygltf::Value::Object khr = n.extensions.count("KHR_physics_rigid_bodies")
+                                      ? n.extensions["KHR_physics_rigid_bodies"].Get<tinygltf::Value::Object>()
+                                      : tinygltf::Value::Object{};
+    tinygltf::Value::Object geom, kc;
+    geom["mesh"] = tinygltf::Value(mesh);
+    geom["convexHull"] = tinygltf::Value(true);
+    kc["geometry"] = tinygltf::Value(geom);
+    kc["physicsMaterial"] = tinygltf::Value(0);
+    khr["collider"] = tinygltf::Value(kc);
+    n.extensions["KHR_physics_rigid_bodies"] = tinygltf::Value(khr);
+  }
+  void motion(tinygltf::Node& n, bool dynamic, double mass) {
+    tinygltf::Value::Object omi, om;
+    om["type"] = tinygltf::Value(std::string(dynamic ? "dynamic" : "static"));
+    if (dynamic) om["mass"] = tinygltf::Value(mass);
+    omi["motion"] = tinygltf::Value(om);
+    n.extensions["OMI_physics_body"] = tinygltf::Value(omi);
+    if (!dynamic) return;
+    tinygltf::Value::Object khr, km;
+    km["mass"] = tinygltf::Value(mass);
+    khr["motion"] = tinygltf::Value(km);
+    n.extensions["KHR_physics_rigid_bodies"] = tinygltf::Value(khr);
+  }
+  void finish(double friction, double restitution) {
+    tinygltf::Value::Object omi;
+    omi["shapes"] = tinygltf::Value(omi_shapes);
+    m.extensions["OMI_physics_shape"] = tinygltf::Value(omi);
+    tinygltf::Value::Object mat, khr;
+    mat["staticFriction"] = tinygltf::Value(friction);
+    mat["dynamicFriction"] = tinygltf::Value(friction);
+    mat["restitution"] = tinygltf::Value(restitution);
+    mat["frictionCombine"] = tinygltf::Value(std::string("minimum"));
+    mat["restitutionCombine"] = tinygltf::Value(std::string("minimum"));
+    khr["physicsMaterials"] = tinygltf::Value(tinygltf::Value::Array{tinygltf::Value(mat)});
+    m.extensions["KHR_physics_rigid_bodies"] = tinygltf::Value(khr);
+    m.extensionsUsed = {"OMI_physics_body", "OMI_physics_shape", "KHR_physics_rigid_bodies"};
+  }
+};
 
-std::string kit_3mf(const ShellBlocks& t, const ExportOptions& o) {
-  const double k = 1000.0 * o.print_scale;
-  std::ostringstream m;
-  m << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-    << "<model unit=\"millimeter\" xml:lang=\"en-US\" xmlns=\"http://schemas.microsoft.com/3dmanufacturing/core/2015/02\">\n"
-    << " <metadata name=\"Title\">masonry block kit</metadata>\n <metadata name=\"Application\">masonry</metadata>\n"
-    << " <resources>\n";
-  for (size_t b = 0; b < t.solids.size(); ++b) {
-    const Block& blk = t.solids[b];
-    const Eigen::Vector3d c = t.info[b].mass.centroid;
-    m << "  <object id=\"" << b + 1 << "\" type=\"model\" name=\"" << block_name(int(b)) << "\" partnumber=\"" << block_name(int(b))
-      << "\">\n   <mesh>\n    <vertices>\n";
-    for (Eigen::Index v = 0; v < blk.vertices.rows(); ++v)
-      m << "     <vertex x=\"" << num(k * (blk.vertices(v, 0) - c.x())) << "\" y=\"" << num(k * (blk.vertices(v, 1) - c.y()))
-        << "\" z=\"" << num(k * (blk.vertices(v, 2) - c.z())) << "\"/>\n";
-    m << "    </vertices>\n    <triangles>\n";
-    for (const auto& f : blk.faces)
-      for (size_t i = 1; i + 1 < f.size(); ++i)
-        m << "     <triangle v1=\"" << f[0] << "\" v2=\"" << f[i] << "\" v3=\"" << f[i + 1] << "\"/>\n";
-    m << "    </triangles>\n   </mesh>\n  </object>\n";
-  }
-  m << " </resources>\n <build>\n";
-  for (size_t b = 0; b < t.solids.size(); ++b) {
-    const Eigen::Vector3d c = k * t.info[b].mass.centroid;
-    m << "  <item objectid=\"" << b + 1 << "\" partnumber=\"" << block_name(int(b)) << "\" transform=\"1 0 0 0 1 0 0 0 1 "
-      << num(c.x()) << " " << num(c.y()) << " " << num(c.z()) << "\"/>\n";
-  }
-  m << " </build>\n</model>\n";
-  const std::string types =
-      "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<Types xmlns=\"http://schemas.openxmlformats.org/package/2006/content-types\">"
-      "<Default Extension=\"rels\" ContentType=\"application/vnd.openxmlformats-package.relationships+xml\"/>"
-      "<Default Extension=\"model\" ContentType=\"application/vnd.ms-package.3dmanufacturing-3dmodel+xml\"/></Types>\n";
-  const std::string rels =
-      "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<Relationships xmlns=\"http://schemas.openxmlformats.org/package/2006/relationships\">"
-      "<Relationship Target=\"/3D/3dmodel.model\" Id=\"rel0\" "
-      "Type=\"http://schemas.microsoft.com/3dmanufacturing/2013/01/3dmodel\"/></Relationships>\n";
-  char path[] = "/tmp/masonry-3mf-XXXXXX";
-  const int fd = mkstemp(path);
-  if (fd < 0) throw IoError("3MF: cannot create a temporary file");
-  close(fd);
-  zipFile zf = zipOpen(path, APPEND_STATUS_CREATE);
-  if (!zf) throw IoError("3MF: cannot open the zip writer");
-  auto add = [&](const char* name, const std::string& data) {
-    zip_fileinfo zi;
-    std::memset(&zi, 0, sizeof zi);
-    zi.tmz_date.tm_year = 1980;
-    zi.tmz_date.tm_mday = 1;
-    if (zipOpenNewFileInZip(zf, name, &zi, nullptr, 0, nullptr, 0, nullptr, Z_DEFLATED, 6) != ZIP_OK ||
-        zipWriteInFileInZip(zf, data.data(), unsigned(data.size())) != ZIP_OK || zipCloseFileInZip(zf) != ZIP_OK)
-      throw IoError(std::string("3MF: cannot write ") + name);
-  };
-  add("[Content_Types].xml", types);
-  add("_rels/.rels", rels);
-  add("3D/3dmodel.model", m.str());
-  zipClose(zf, nullptr);
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::remove(path);
-  return ss.str();
-}
+}  // namespace
 
 std::string blocks_glb(const ShellBlocks& t, const std::vector<Block>& supports, const ExportOptions& o) {
   using namespace gltf;
   tinygltf::Model m;
   m.asset.version = "2.0";
   m.asset.generator = "masonry";
+  m.asset.extras = tinygltf::Value(tinygltf::Value::Object{
+      {"frame", tinygltf::Value(std::string("glTF +Y up, metres; the toolkit's (x, y, z) is (x, -z, y) here"))}});
   m.buffers.resize(1);
   tinygltf::Scene scene;
+  PhysicsWriter phys{m, {}};
   std::map<int, int> course_mat;
   const int support_mat = add_material(m, "support", 0.35, 0.35, 0.38);
   for (size_t b = 0; b < t.solids.size(); ++b) {
@@ -203,78 +123,74 @@ std::string blocks_glb(const ShellBlocks& t, const std::vector<Block>& supports,
   }
   for (size_t b = 0; b < t.solids.size(); ++b) {
     const auto& inf = t.info[b];
+    const bool fixed = b < o.fixed.size() && o.fixed[b];
+    const std::vector<Block>* pieces = b < o.collision_pieces.size() && !o.collision_pieces[b].empty() ? &o.collision_pieces[b] : nullptr;
     tinygltf::Node n;
-    n.name = block_name(int(b));
+    n.name = block_name(inf.id);
     n.mesh = add_block_mesh(m, t.solids[b], inf.mass.centroid, course_mat[inf.course % 8]);
-    n.translation = {inf.mass.centroid.x(), inf.mass.centroid.y(), inf.mass.centroid.z()};
+    n.translation = translation(inf.mass.centroid);
     tinygltf::Value::Object ex;
     ex["id"] = tinygltf::Value(inf.id);
     ex["course"] = tinygltf::Value(inf.course);
     ex["mass_kg"] = tinygltf::Value(inf.mass.volume * o.density_kg_m3);
     ex["volume_m3"] = tinygltf::Value(inf.mass.volume);
     ex["friction"] = tinygltf::Value(o.friction);
+    ex["restitution"] = tinygltf::Value(o.restitution);
     ex["supported"] = tinygltf::Value(inf.supported);
+    ex["fixed"] = tinygltf::Value(fixed);
     ex["convex"] = tinygltf::Value(inf.convex);
     tinygltf::Value::Array nb;
     for (int x : inf.neighbours) nb.push_back(tinygltf::Value(x));
     ex["neighbours"] = tinygltf::Value(nb);
-    ex["collision"] = tinygltf::Value(std::string("convex hull of the render mesh"));
+    ex["collision"] = tinygltf::Value(pieces ? std::to_string(pieces->size()) + " convex pieces (child nodes), as simulated"
+                                             : std::string("convex hull of the render mesh"));
     n.extras = tinygltf::Value(ex);
     if (o.omi_physics) {
-      tinygltf::Value::Object body, motion, shape_ref, collider;
-      motion["type"] = tinygltf::Value(std::string("dynamic"));
-      motion["mass"] = tinygltf::Value(inf.mass.volume * o.density_kg_m3);
-      body["motion"] = tinygltf::Value(motion);
-      collider["shape"] = tinygltf::Value(int(b));
-      body["collider"] = tinygltf::Value(collider);
-      n.extensions["OMI_physics_body"] = tinygltf::Value(body);
+      phys.motion(n, !fixed, inf.mass.volume * o.density_kg_m3);
+      if (!pieces) phys.collider(n, n.mesh);
     }
-    scene.nodes.push_back(int(m.nodes.size()));
+    const int node = int(m.nodes.size());
+    scene.nodes.push_back(node);
     m.nodes.push_back(n);
+    if (o.omi_physics && pieces)
+      for (size_t k = 0; k < pieces->size(); ++k) {
+        tinygltf::Node c;
+        c.name = block_name(inf.id) + "_piece_" + std::to_string(k);
+        phys.collider(c, add_block_mesh(m, (*pieces)[k], inf.mass.centroid, -1));
+        m.nodes[size_t(node)].children.push_back(int(m.nodes.size()));
+        m.nodes.push_back(c);
+      }
   }
   for (size_t s = 0; s < supports.size(); ++s) {
     tinygltf::Node n;
     n.name = "support_" + std::to_string(s);
     const Eigen::Vector3d c = supports[s].vertices.colwise().mean();
     n.mesh = add_block_mesh(m, supports[s], c, support_mat);
-    n.translation = {c.x(), c.y(), c.z()};
+    n.translation = translation(c);
     tinygltf::Value::Object ex;
     ex["static"] = tinygltf::Value(true);
     n.extras = tinygltf::Value(ex);
     if (o.omi_physics) {
-      tinygltf::Value::Object body, motion;
-      motion["type"] = tinygltf::Value(std::string("static"));
-      body["motion"] = tinygltf::Value(motion);
-      n.extensions["OMI_physics_body"] = tinygltf::Value(body);
+      phys.motion(n, false, 0.0);
+      phys.collider(n, n.mesh);
     }
     scene.nodes.push_back(int(m.nodes.size()));
     m.nodes.push_back(n);
   }
-  if (o.omi_physics) {
-    tinygltf::Value::Array shapes;
-    for (size_t b = 0; b < t.solids.size(); ++b) {
-      tinygltf::Value::Object sh, conv;
-      sh["type"] = tinygltf::Value(std::string("convex"));
-      conv["mesh"] = tinygltf::Value(m.nodes[b].mesh);
-      sh["convex"] = tinygltf::Value(conv);
-      shapes.push_back(tinygltf::Value(sh));
-    }
-    tinygltf::Value::Object ext;
-    ext["shapes"] = tinygltf::Value(shapes);
-    m.extensions["OMI_physics_shape"] = tinygltf::Value(ext);
-    m.extensionsUsed = {"OMI_physics_body", "OMI_physics_shape"};
-  }
+  if (o.omi_physics) phys.finish(o.friction, o.restitution);
   return gltf::write_glb(m, scene);
 }
 
 std::string blocks_obj(const ShellBlocks& t, const std::vector<Block>& supports) {
   std::ostringstream s;
-  s << "# masonry blocks: " << t.solids.size() << " blocks, " << supports.size() << " supports\n";
+  s << "# masonry blocks: " << t.solids.size() << " blocks, " << supports.size() << " supports; metres, +Y up\n";
   int base = 1;
   auto emit = [&](const Block& b, const std::string& name) {
     s << "o " << name << "\n";
-    for (Eigen::Index v = 0; v < b.vertices.rows(); ++v)
-      s << "v " << num(b.vertices(v, 0)) << " " << num(b.vertices(v, 1)) << " " << num(b.vertices(v, 2)) << "\n";
+    for (Eigen::Index v = 0; v < b.vertices.rows(); ++v) {
+      const Eigen::Vector3d p = gltf::to_gltf(b.vertices.row(v).transpose());  // +Y up, as OBJ tools read it
+      s << "v " << num(p.x()) << " " << num(p.y()) << " " << num(p.z()) << "\n";
+    }
     for (const auto& f : b.faces) {
       s << "f";
       for (int v : f) s << " " << base + v;
@@ -282,7 +198,7 @@ std::string blocks_obj(const ShellBlocks& t, const std::vector<Block>& supports)
     }
     base += int(b.vertices.rows());
   };
-  for (size_t b = 0; b < t.solids.size(); ++b) emit(t.solids[b], block_name(int(b)));
+  for (size_t b = 0; b < t.solids.size(); ++b) emit(t.solids[b], block_name(t.info[b].id));
   for (size_t b = 0; b < supports.size(); ++b) emit(supports[b], "support_" + std::to_string(b));
   return s.str();
 }

@@ -1,10 +1,10 @@
 #pragma once
-// Stage 8: exports of the block model — 3D printing (binary STL per block in millimetres, a
-// parts manifest, a 3MF kit), game engines (one GLB: a node per block at its centroid with
-// extras, supports as static nodes, OMI_physics_body/shape), OBJ, and pictures (plan SVG of
-// the pattern, PNG render). Every function returns the file's bytes; nothing touches the disk
-// except kit_3mf's temporary zip. `supports` are the static bodies of the physics (sim/
-// abutments()), drawn and exported beside the blocks.
+// Stage 8: exports of the block model for game engines and viewers (one GLB: a node per block
+// at its centroid with extras and physics, supports as static nodes), OBJ, and pictures (plan
+// SVG of the pattern, PNG render); 3D printing is in print_kit.h. glTF and OBJ are +Y up,
+// metres (gltf_util.h's to_gltf); the toolkit computes Z up. Every function returns the file's
+// bytes. `supports` are the static bodies of the physics (sim/abutments()), drawn and exported
+// beside the blocks.
 #include <string>
 #include <vector>
 
@@ -17,23 +17,22 @@ struct ExportOptions {
   double print_scale = 1.0;        ///< model length = real length × print_scale (1:10 → 0.1)
   double density_kg_m3 = 2000.0;   ///< for masses in the manifest and GLB extras (real scale)
   double friction = kDefaultFriction;  ///< Coulomb μ recorded in the GLB extras (the simulation's)
-  bool omi_physics = true;         ///< OMI_physics_body / OMI_physics_shape (extensionsUsed only)
+  double restitution = 0.0;        ///< recorded in the GLB physics material (the simulation's: 0)
+  bool omi_physics = true;         ///< physics in blocks.glb: OMI_physics_body/shape and KHR_physics_rigid_bodies
+  /// Physics as the simulation runs it (the pipeline fills these from sim/): per block its convex
+  /// collision pieces (empty: its own convex hull) and whether it is fixed (a static body).
+  std::vector<std::vector<Block>> collision_pieces;
+  std::vector<bool> fixed;
 };
 
-/// Binary STL of one block, coordinates in millimetres at print scale, 80-byte header naming it.
-std::string block_stl(const Block& block, double print_scale, const std::string& name);
-/// Parts manifest: id, name, course, mass, volume, centroid, neighbours, supported, convex,
-/// suggested print orientation (intrados down: the block's mean normal as "up").
-std::string parts_manifest_json(const ShellBlocks& t, const ExportOptions& o);
-std::string parts_manifest_csv(const ShellBlocks& t, const ExportOptions& o);
-/// 3MF kit: one named object per block (partnumber = name), vertices relative to the block's
-/// centroid, a build item per block placing it in the assembled pose; millimetres.
-/// \throws IoError when the zip cannot be written.
-std::string kit_3mf(const ShellBlocks& t, const ExportOptions& o);
-/// One GLB: node "B0000"… per block at its centroid (extras id, course, mass_kg, volume_m3,
-/// friction, supported, neighbours, convex), supports as static nodes, course colours.
+/// One GLB (+Y up, metres): node "B0000"… per block at its centroid (extras id, course,
+/// mass_kg, volume_m3, friction, restitution, supported, fixed, neighbours, convex, collision),
+/// supports as static nodes, course colours; physics (OMI_physics_body/shape and
+/// KHR_physics_rigid_bodies): dynamic blocks with their mass, fixed blocks and supports static,
+/// colliders = convex hulls of the block (or of each of its collision pieces, child nodes
+/// "B0007_piece_0"…, the pieces the simulation used), friction and restitution in one material.
 std::string blocks_glb(const ShellBlocks& t, const std::vector<Block>& supports, const ExportOptions& o);
-/// All blocks (and supports) as one OBJ with a group per block.
+/// All blocks (and supports) as one OBJ with an object per block, +Y up (OBJ tools' convention).
 std::string blocks_obj(const ShellBlocks& t, const std::vector<Block>& supports);
 /// Plan view of the pattern: blocks coloured by course, ids, open edges and supports marked.
 std::string blocks_plan_svg(const Domain& domain, const ShellBlocks& t);

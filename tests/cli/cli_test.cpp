@@ -413,8 +413,8 @@ TEST(Cli, BlocksCommandWritesEveryExport) {
   const RunResult r = run("blocks " + scene + " --out " + out.string() + " --count 80 --print-scale 0.1");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("[masonry blocks]"), std::string::npos);
-  for (const char* f : {"report.json", "blocks.glb", "blocks.obj", "kit.3mf", "parts.json", "parts.csv", "pattern.svg",
-                        "render.png", "thrust.obj", "form.svg", "force.svg"})
+  for (const char* f : {"report.json", "blocks.glb", "blocks.obj", "plates/plate_01.3mf", "plates/plate_01.svg", "parts.json",
+                        "parts.csv", "pattern.svg", "render.png", "thrust.obj", "form.svg", "force.svg"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
   const auto rep = nlohmann::json::parse(slurp(out / "report.json"));
   const int blocks = rep["blocks"].get<int>();

@@ -26,6 +26,9 @@
 namespace masonry::sim {
 namespace {
 
+// glTF's frame: (x, y, z) of the toolkit is (x, z, -y)
+Eigen::Vector3d yup(const Eigen::Vector3d& p) { return {p.x(), p.z(), -p.y()}; }
+
 // A 3-block harmonic stack (boxes 1 x 0.4 x 0.2 m, 160 kg each at 2000 kg/m³) and one support.
 Assembly stack() {
   StackParams p;
@@ -134,23 +137,25 @@ TEST(RecordingIo, GlbLoadsWithNodesAndAnAnimationEndingAtTheLastPose) {
   EXPECT_EQ(m.scenes[0].nodes.size(), m.nodes.size());
   for (size_t b = 0; b < a.blocks.size(); ++b) {
     const auto& n = m.nodes[b];
-    EXPECT_EQ(n.name, "block_" + std::to_string(b));
+    EXPECT_EQ(n.name, gen::block_name(int(b)));  // no block_ids: block b is "B000b"
     EXPECT_EQ(n.extras.Get("id").GetNumberAsInt(), int(b));
     EXPECT_NEAR(n.extras.Get("volume_m3").GetNumberAsDouble(), 1.0 * 0.4 * 0.2, 1e-12);  // L · d · h
     EXPECT_NEAR(n.extras.Get("mass_kg").GetNumberAsDouble(), 160.0, 1e-9);
     // node origin at the block's centroid: the box centre
     const Eigen::Vector3d lo = a.blocks[b].vertices.colwise().minCoeff(), hi = a.blocks[b].vertices.colwise().maxCoeff();
     ASSERT_EQ(n.translation.size(), 3u);
-    for (int i = 0; i < 3; ++i) EXPECT_NEAR(n.translation[size_t(i)], 0.5 * (lo[i] + hi[i]), 1e-12);
+    const Eigen::Vector3d c = yup(0.5 * (lo + hi));  // glTF: +Y up
+    for (int i = 0; i < 3; ++i) EXPECT_NEAR(n.translation[size_t(i)], c[i], 1e-12);
     // vertices relative to it reproduce the box's corners
     const auto& prim = m.meshes[size_t(n.mesh)].primitives[0];
     const auto& acc = m.accessors[size_t(prim.attributes.at("POSITION"))];
     const float* p = floats(m, prim.attributes.at("POSITION"));
     EXPECT_EQ(acc.count, 6u * 2u * 3u);  // six quads, two triangles each
+    const Eigen::Vector3d glo = yup(lo).cwiseMin(yup(hi)), ghi = yup(lo).cwiseMax(yup(hi));
     for (size_t i = 0; i < acc.count; ++i)
-      for (int c = 0; c < 3; ++c) {
-        const double x = p[3 * i + size_t(c)] + n.translation[size_t(c)];
-        EXPECT_TRUE(std::abs(x - lo[c]) < 1e-6 || std::abs(x - hi[c]) < 1e-6) << x;
+      for (int k = 0; k < 3; ++k) {
+        const double x = p[3 * i + size_t(k)] + n.translation[size_t(k)];
+        EXPECT_TRUE(std::abs(x - glo[k]) < 1e-6 || std::abs(x - ghi[k]) < 1e-6) << x;
       }
   }
   for (size_t s = 0; s < a.supports.size(); ++s) {
@@ -179,19 +184,73 @@ TEST(RecordingIo, GlbLoadsWithNodesAndAnAnimationEndingAtTheLastPose) {
     const size_t last = r.frames.size() - 1;
     if (ch.target_path == "translation") {
       ++translations;
-      const Eigen::Vector3d& want = r.frames.back().position[b];
+      const Eigen::Vector3d want = yup(r.frames.back().position[b]), first = yup(r.frames.front().position[b]);
       for (int i = 0; i < 3; ++i) EXPECT_NEAR(o[3 * last + size_t(i)], want[i], 1e-6) << b;
-      for (int i = 0; i < 3; ++i) EXPECT_NEAR(o[size_t(i)], r.frames.front().position[b][i], 1e-6) << b;
+      for (int i = 0; i < 3; ++i) EXPECT_NEAR(o[size_t(i)], first[i], 1e-6) << b;
     } else {
       ASSERT_EQ(ch.target_path, "rotation");
       ++rotations;
+      // the same rotation seen in the Y-up frame: it turns yup(v) into yup(R v) for any v
       const Eigen::Quaterniond want = r.frames.back().rotation[b];
       const Eigen::Quaterniond got(o[4 * last + 3], o[4 * last], o[4 * last + 1], o[4 * last + 2]);
-      EXPECT_LT(got.angularDistance(want), 1e-6) << b;
+      for (const Eigen::Vector3d& v : {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(0.3, -0.2, 0.9)})
+        EXPECT_LT((got * yup(v) - yup(want * v)).norm(), 1e-6) << b;
     }
   }
   EXPECT_EQ(translations, int(a.blocks.size()));
   EXPECT_EQ(rotations, int(a.blocks.size()));
+}
+
+TEST(RecordingIo, GlbNamesBlocksByTheModelsIdsAndShowsThePointLoad) {
+  Assembly a = stack();
+  a.block_ids = {7, 3, 12};
+  ASSERT_EQ(a.blocks.size(), a.block_ids.size());
+  a.supports.push_back(gen::box_block({3, 0, 0}, {3.2, 0.4, 0.2}));  // a fixed springer as two pieces
+  a.supports.push_back(gen::box_block({3.2, 0, 0}, {3.4, 0.4, 0.2}));
+  a.support_ids.assign(a.supports.size(), -1);
+  a.support_ids[a.supports.size() - 2] = a.support_ids[a.supports.size() - 1] = 9;
+  Recording r = synthetic(a, 6);
+  r.load_block = 2;
+  r.weight_N = 640;
+  for (size_t k = 0; k < r.frames.size(); ++k) r.frames[k].load_N = 100.0 * double(k);
+  const std::string glb = recording_glb(a, r);
+  tinygltf::TinyGLTF loader;
+  tinygltf::Model m;
+  std::string err, warn;
+  ASSERT_TRUE(loader.LoadBinaryFromMemory(&m, &err, &warn, reinterpret_cast<const unsigned char*>(glb.data()), unsigned(glb.size())));
+  std::map<std::string, const tinygltf::Node*> by_name;
+  for (const auto& n : m.nodes) by_name[n.name] = &n;
+  for (size_t b = 0; b < a.blocks.size(); ++b) {
+    ASSERT_TRUE(by_name.count(gen::block_name(a.block_ids[b]))) << b;
+    EXPECT_EQ(by_name[gen::block_name(a.block_ids[b])]->extras.Get("id").GetNumberAsInt(), a.block_ids[b]);
+  }
+  ASSERT_TRUE(by_name.count("B0009"));  // both pieces in one static node under the block's id
+  EXPECT_EQ(m.meshes[size_t(by_name["B0009"]->mesh)].primitives.size(), 2u);
+  EXPECT_TRUE(by_name["B0009"]->extras.Get("static").Get<bool>());
+  ASSERT_TRUE(by_name.count("point_load"));
+  const auto& load = *by_name["point_load"];
+  EXPECT_EQ(load.extras.Get("block_id").GetNumberAsInt(), 12);
+  ASSERT_EQ(size_t(load.extras.Get("load_N").ArrayLen()), r.frames.size());
+  EXPECT_DOUBLE_EQ(load.extras.Get("load_N").Get(3).GetNumberAsDouble(), 300.0);
+  // the arrow follows the loaded block and grows with the load
+  const int load_node = int(&load - m.nodes.data());
+  int channels = 0;
+  for (const auto& ch : m.animations.at(0).channels) {
+    if (ch.target_node != load_node) continue;
+    ++channels;
+    const float* o = floats(m, m.animations[0].samplers[size_t(ch.sampler)].output);
+    const size_t last = r.frames.size() - 1;
+    if (ch.target_path == "scale") {
+      EXPECT_LT(o[0], o[3 * last]);
+      EXPECT_NEAR(o[3 * 3] / o[3 * last], 300.0 / 500.0, 1e-6);
+    } else {
+      ASSERT_EQ(ch.target_path, "translation");
+      const Eigen::Vector3d p = yup(r.frames[last].position[2]);
+      EXPECT_NEAR(o[3 * last], p.x(), 1e-6);
+      EXPECT_GT(o[3 * last + 1], p.y());  // above the block (glTF up = +Y)
+    }
+  }
+  EXPECT_EQ(channels, 2);
 }
 
 TEST(RecordingIo, GlbWithoutFramesHasNoAnimation) {
@@ -270,8 +329,9 @@ TEST(RecordingIo, PngFramesFollowTheRecordedTranslation) {
         if (c[0] != 255 || c[1] != 255 || c[2] != 255) left = std::min(left, x), right = std::max(right, x);
       }
     stbi_image_free(px);
-    EXPECT_NEAR(left, (0.15 + dx) * scale, 1.0) << "frame " << k;
-    EXPECT_NEAR(right + 1, (1.15 + dx) * scale, 1.0) << "frame " << k;
+    // outlines are drawn on the silhouette: one pixel either way on top of the fill's rounding
+    EXPECT_NEAR(left, (0.15 + dx) * scale, 1.5) << "frame " << k;
+    EXPECT_NEAR(right + 1, (1.15 + dx) * scale, 1.5) << "frame " << k;
   }
 }
 
