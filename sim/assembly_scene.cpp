@@ -21,7 +21,7 @@ SimulationSpec read_simulation(const Json& j, const Reader& r) {
   r.known(sim, "/simulation",
           {"preset", "friction", "time_step", "iterations", "gravity_ramp", "ramp_damping", "settle", "formwork_lower",
            "formwork_strike", "collapse_displacement", "load_rate", "max_load_factor", "tilt_rate", "max_tilt",
-           "sleeping", "margin", "friction_anchors", "protocol", "load_block", "sample_rate", "quasi_static_release", "convex_tolerance", "verdict_after_ramp", "max_ramp_settlement", "supported_blocks"});
+           "sleeping", "margin", "friction_anchors", "protocol", "load_block", "sample_rate", "aftermath", "quasi_static_release", "convex_tolerance", "verdict_after_ramp", "max_ramp_settlement", "supported_blocks"});
   try {
     spec.settings = preset(r.str(sim, "preset", "/simulation", "screening"));
   } catch (const InvalidInput& e) {
@@ -43,6 +43,7 @@ SimulationSpec read_simulation(const Json& j, const Reader& r) {
   s.tilt_rate = r.num(sim, "tilt_rate", P, s.tilt_rate, 0.0, 1e3, true);
   s.max_tilt = r.num(sim, "max_tilt", P, s.max_tilt, 0.0, 100.0, true);
   s.sample_rate_hz = r.num(sim, "sample_rate", P, s.sample_rate_hz, 0.0, 1e4, true);
+  s.aftermath_s = r.num(sim, "aftermath", P, s.aftermath_s, 0.0, 1e4);
   s.world.sleeping = r.boolean(sim, "sleeping", P, s.world.sleeping);
   s.world.margin_m = r.num(sim, "margin", P, s.world.margin_m, 0.0, 1.0);
   s.world.friction_anchors = r.boolean(sim, "friction_anchors", P, s.world.friction_anchors);

@@ -159,16 +159,26 @@ double run_for(Scene& sc, const SimSettings& s, double seconds, Recording* rec, 
 }
 
 // Recorded runs only, after a collapse was decided: the sequence goes on with `each` (the loads
-// held) until the blocks rest (kinetic energy below 1e-6 W L after 0.25 s), a block is 3 L
-// away (it left the scene) or aftermath_s is up. Nothing of a verdict is measured here.
+// held) until every block rests or has left the scene (3 L from its start; it falls on), or
+// aftermath_s is up. Rest: after 0.25 s, every block still in the scene slower than 1e-3 L per
+// second (a creeping collapse is not rest). Nothing of a verdict is measured here.
 template <class Each>
 void aftermath(Scene& sc, const SimSettings& s, Recording* rec, Each each) {
   if (!rec || !(s.aftermath_s > 0)) return;
+  rec->collapse_frame = static_cast<int>(rec->frames.size());
   const double t0 = sc.world.time_s();
-  run_for(sc, s, s.aftermath_s, rec, each, [&] {
-    return sc.max_disp() > 3 * sc.L ||
-           (sc.world.time_s() - t0 > 0.25 && sc.world.kinetic_energy() < 1e-6 * sc.weight * sc.L);
-  });
+  auto settled = [&] {
+    const bool early = sc.world.time_s() - t0 <= 0.25;
+    bool all_gone = true;
+    for (size_t b = 0; b < sc.blocks.size(); ++b) {
+      const RigidState st = sc.world.state(sc.blocks[b]);
+      if ((st.position - sc.x0[b]).norm() > 3 * sc.L) continue;  // left the scene
+      all_gone = false;
+      if (early || st.linear_velocity.norm() > 1e-3 * sc.L) return false;
+    }
+    return all_gone || !early;
+  };
+  run_for(sc, s, s.aftermath_s, rec, each, settled);
   sc.record(rec);
 }
 

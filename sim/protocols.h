@@ -37,9 +37,9 @@ struct SimSettings {
   double tilt_rate = 0.02;                 // tilt: λ = a/g per second
   double max_tilt = 2.0;
   double sample_rate_hz = 30.0;            // recorded sequence
-  double aftermath_s = 4.0;                // recorded runs only: after the collapse criterion the
-                                           // sequence goes on (loads held) until the blocks rest,
-                                           // one is 3 L away or this time is up, so the recording
+  double aftermath_s = 2.0;                // recorded runs only: after the collapse criterion the
+                                           // sequence goes on (loads held) until every block rests
+                                           // or is 3 L away, or this time is up, so the recording
                                            // shows the collapse; every verdict is taken before it
   double convex_tolerance = 0.5;           // blocks are simulated as their convex hulls; blocks whose
                                            // concavity (max depth of a vertex outside a face plane
@@ -70,6 +70,7 @@ struct Recording {
   std::vector<Frame> frames;
   std::vector<Eigen::Vector3d> initial_centroid;
   int load_block = -1;                      // block (of the assembly) under the point load, -1: none
+  int collapse_frame = -1;                  // first frame of the aftermath (after the collapse criterion), -1: none
   double weight_N = 0.0;                    // total weight of the dynamic blocks
 };
 

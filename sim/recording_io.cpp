@@ -6,6 +6,7 @@
 
 #include <cstdio>
 #include <cstring>
+#include <array>
 #include <map>
 #include <sstream>
 #include "generator/core/errors.h"
@@ -97,6 +98,41 @@ void add_channel(tinygltf::Animation& anim, int input, int output, int node, con
   ch.target_node = node;
   ch.target_path = path;
   anim.channels.push_back(ch);
+}
+
+// Edges a person sees as block outlines and joints: between faces whose planes differ by more
+// than 20 degrees (not the diagonals of a triangulated face or of a gently curved extrados).
+std::vector<std::array<int, 2>> feature_edges(const gen::Block& b) {
+  std::map<std::pair<int, int>, std::vector<Eigen::Vector3d>> normals;
+  for (const auto& f : b.faces) {
+    Eigen::Vector3d n = Eigen::Vector3d::Zero();
+    for (size_t k = 0; k < f.size(); ++k)
+      n += Eigen::Vector3d(b.vertices.row(f[k])).cross(Eigen::Vector3d(b.vertices.row(f[(k + 1) % f.size()])));
+    if (n.norm() > 0) n.normalize();
+    for (size_t k = 0; k < f.size(); ++k) {
+      const int u = f[k], v = f[(k + 1) % f.size()];
+      normals[{std::min(u, v), std::max(u, v)}].push_back(n);
+    }
+  }
+  std::vector<std::array<int, 2>> out;
+  const double cos_min = std::cos(20.0 * M_PI / 180.0);
+  for (const auto& [e, ns] : normals)
+    if (ns.size() != 2 || ns[0].dot(ns[1]) < cos_min) out.push_back({e.first, e.second});
+  return out;
+}
+
+// Frame k of `count` pictures: evenly spaced over the recording; with an aftermath, the first
+// half of the pictures up to the collapse criterion and the rest over the aftermath (the last
+// frame always included).
+size_t frame_index(const Recording& rec, int count, int k) {
+  const size_t n = rec.frames.size();
+  if (count == 1) return n - 1;
+  const int c = rec.collapse_frame;
+  if (c <= 0 || size_t(c) >= n || count < 4) return (n - 1) * size_t(k) / size_t(count - 1);
+  const int before = count / 2;
+  if (k < before) return size_t(c - 1) * size_t(k) / size_t(before - 1);
+  const int after = count - before;  // frames c ... n-1
+  return size_t(c) + (n - 1 - size_t(c)) * size_t(k - before + 1) / size_t(after);
 }
 
 double top_offset(const gen::Block& b, const Eigen::Vector3d& centroid) {
@@ -244,26 +280,43 @@ std::vector<std::string> recording_png_frames(const Assembly& a, const Recording
   auto view = [&](const Eigen::Vector3d& p) {
     return Eigen::Vector3d(p.x(), std::cos(el) * p.z() + std::sin(el) * p.y(), std::cos(el) * p.y() - std::sin(el) * p.z());
   };
-  // frame extent from the blocks' initial pose (collapsed blocks may leave it: clipped)
-  Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
+  // frame extent: the blocks over the whole recording (a collapse spreads them) that stay within
+  // one characteristic length of their start, at most one initial extent beyond the initial
+  // pose on each side (blocks that leave the scene are clipped)
+  Eigen::Vector2d lo0(1e300, 1e300), hi0(-1e300, -1e300);
   for (const auto& b : a.blocks)
     for (Eigen::Index v = 0; v < b.vertices.rows(); ++v) {
       const Eigen::Vector3d q = view(b.vertices.row(v).transpose());
-      lo = lo.cwiseMin(q.head<2>()), hi = hi.cwiseMax(q.head<2>());
+      lo0 = lo0.cwiseMin(q.head<2>()), hi0 = hi0.cwiseMax(q.head<2>());
     }
+  Eigen::Vector2d lo = lo0, hi = hi0;
+  auto in_scene = [&](const Frame& f, size_t b) {  // blocks that fell away do not widen the view
+    return (f.position[b] - rec.initial_centroid[b]).norm() <= a.characteristic_length_m;
+  };
+  for (const Frame& f : rec.frames)
+    for (size_t b = 0; b < a.blocks.size(); ++b)
+      for (Eigen::Index v = 0; v < a.blocks[b].vertices.rows() && in_scene(f, b); ++v) {
+        const Eigen::Vector3d q =
+            view(f.position[b] + f.rotation[b] * (a.blocks[b].vertices.row(v).transpose() - rec.initial_centroid[b]));
+        lo = lo.cwiseMin(q.head<2>()), hi = hi.cwiseMax(q.head<2>());
+      }
+  lo = lo.cwiseMax(lo0 - (hi0 - lo0)), hi = hi.cwiseMin(hi0 + (hi0 - lo0));
   const Eigen::Vector2d ext = hi - lo;
   lo -= 0.15 * ext, hi += 0.15 * ext;
   lo.y() -= 0.3 * ext.y();
   const double scale = width / (hi.x() - lo.x());
   const int height = std::max(16, static_cast<int>((hi.y() - lo.y()) * scale));
   const Eigen::Vector3d light = Eigen::Vector3d(-0.4, -0.8, 0.6).normalized();
+  std::vector<std::vector<std::array<int, 2>>> block_edges, support_edges;
+  for (const auto& b : a.blocks) block_edges.push_back(feature_edges(b));
+  for (const auto& b : a.supports) support_edges.push_back(feature_edges(b));
   for (int k = 0; k < count; ++k) {
-    const size_t fi = count == 1 ? rec.frames.size() - 1 : (rec.frames.size() - 1) * k / (count - 1);
+    const size_t fi = frame_index(rec, count, k);
     const Frame& fr = rec.frames[fi];
     raster::Image img(width, height, 255);
     const double bias = 2e-3 * (hi - lo).maxCoeff();
     auto draw = [&](const gen::Block& b, const Eigen::Quaterniond& q, const Eigen::Vector3d& from, const Eigen::Vector3d& to,
-                    const Eigen::Vector3d& colour, double size = 1.0, bool edges = true) {
+                    const Eigen::Vector3d& colour, double size = 1.0, const std::vector<std::array<int, 2>>* edges = nullptr) {
       auto screen = [&](const Eigen::Vector3d& p) {
         const Eigen::Vector3d q2 = view(p);
         return Eigen::Vector3d((q2.x() - lo.x()) * scale, (hi.y() - q2.y()) * scale, q2.z());
@@ -282,26 +335,26 @@ std::vector<std::string> recording_png_frames(const Assembly& a, const Recording
         for (size_t t = 1; t + 1 < s.size(); ++t) raster::fill_triangle(img, s[0], s[t], s[t + 1], c);  // fan
       }
       if (!edges) return;
-      for (const auto& f : b.faces)  // joints and outlines
-        for (size_t i = 0; i < f.size(); ++i) {
-          const Eigen::Vector3d p0 = to + q * (size * (b.vertices.row(f[i]).transpose() - from));
-          const Eigen::Vector3d p1 = to + q * (size * (b.vertices.row(f[(i + 1) % f.size()]).transpose() - from));
-          raster::draw_line(img, screen(p0), screen(p1), {0.22, 0.2, 0.18}, bias, width >= 1000 ? 2.0 : 1.0);
-        }
+      for (const auto& [u, v] : *edges) {  // joints and outlines
+        const Eigen::Vector3d p0 = to + q * (size * (b.vertices.row(u).transpose() - from));
+        const Eigen::Vector3d p1 = to + q * (size * (b.vertices.row(v).transpose() - from));
+        raster::draw_line(img, screen(p0), screen(p1), {0.22, 0.2, 0.18}, bias, width >= 1000 ? 2.0 : 1.0);
+      }
     };
     for (size_t s = 0; s < a.supports.size(); ++s)
       draw(a.supports[s], Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
-           a.support_id(s) >= 0 ? Eigen::Vector3d(0.72, 0.66, 0.56) : Eigen::Vector3d(0.55, 0.55, 0.58));
+           a.support_id(s) >= 0 ? Eigen::Vector3d(0.72, 0.66, 0.56) : Eigen::Vector3d(0.55, 0.55, 0.58), 1.0, &support_edges[s]);
     for (size_t b = 0; b < a.blocks.size(); ++b)
-      draw(a.blocks[b], fr.rotation[b], rec.initial_centroid[b], fr.position[b], {0.85, 0.74, 0.58});
-    if (rec.load_block >= 0 && size_t(rec.load_block) < a.blocks.size() && fr.load_N > 0) {  // the point load
+      draw(a.blocks[b], fr.rotation[b], rec.initial_centroid[b], fr.position[b], {0.85, 0.74, 0.58}, 1.0, &block_edges[b]);
+    if (rec.load_block >= 0 && size_t(rec.load_block) < a.blocks.size() && fr.load_N > 0 &&
+        in_scene(fr, size_t(rec.load_block))) {  // the point load (gone with its block when that fell away)
       double max_load = 0;
       for (const auto& f : rec.frames) max_load = std::max(max_load, f.load_N);
       const gen::Block& lb = a.blocks[size_t(rec.load_block)];
       const Eigen::Vector3d tip =
           fr.position[size_t(rec.load_block)] + Eigen::Vector3d(0, 0, top_offset(lb, gen::mass_properties(lb).centroid));
       draw(load_arrow(), Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero(), tip, {0.85, 0.1, 0.1},
-           0.2 * a.span_m * std::max(0.05, fr.load_N / max_load), false);
+           0.2 * a.span_m * std::max(0.05, fr.load_N / max_load));
     }
     std::string png = raster::encode_png(img);
     out.push_back(std::move(png));

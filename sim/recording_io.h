@@ -21,7 +21,8 @@ std::string recording_json(const Recording& rec);
 /// Node extras carry the block id, mass and volume. \throws std::runtime_error on failure.
 std::string recording_glb(const Assembly& a, const Recording& rec);
 
-/// `count` PNG frames (evenly spaced over the recording, the last one included) of the blocks
+/// `count` PNG frames (evenly spaced over the recording, the last one included; with an
+/// aftermath (Recording::collapse_frame), half up to the collapse criterion, half after) of the blocks
 /// and supports: orthographic elevation from -y, slightly raised, flat shaded, z-buffered,
 /// joints and outlines drawn as lines, the point load as a red arrow scaled by its magnitude.
 std::vector<std::string> recording_png_frames(const Assembly& a, const Recording& rec, int count = 6,

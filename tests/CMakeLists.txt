@@ -68,6 +68,10 @@ add_test(NAME exports.threejs_collapse
          COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/web/threejs_check.js ${EXPORTS_RUN}/collapse.glb --parts ${EXPORTS_RUN}/parts.json --expect-up-y)
 add_test(NAME exports.prusaslicer_plates
          COMMAND bash -c "bash ${CMAKE_CURRENT_SOURCE_DIR}/web/slice_check.sh ${EXPORTS_RUN}/gcode ${EXPORTS_RUN}/plates/*.3mf && bash ${CMAKE_CURRENT_SOURCE_DIR}/web/slice_check.sh --first-layer ${EXPORTS_RUN}/plates/*.3mf")
+add_test(NAME exports.teaser_kit_slices
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/web/teaser_kit.sh $<TARGET_FILE:masonry> ${PROJECT_SOURCE_DIR})
+# slicing takes ~2 min and tests the slicer's view of the files: Release pass only (scripts/test.sh)
+set_tests_properties(exports.teaser_kit_slices PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900 LABELS slow_client)
 set_tests_properties(exports.one_numbering exports.khronos_validator exports.threejs_blocks exports.threejs_collapse
                      exports.prusaslicer_plates PROPERTIES FIXTURES_REQUIRED exports_run SKIP_RETURN_CODE 77 TIMEOUT 600)
 

@@ -108,7 +108,7 @@ std::string blocks_glb(const ShellBlocks& t, const std::vector<Block>& supports,
   m.asset.version = "2.0";
   m.asset.generator = "masonry";
   m.asset.extras = tinygltf::Value(tinygltf::Value::Object{
-      {"frame", tinygltf::Value(std::string("glTF +Y up, metres; the toolkit's (x, y, z) is (x, -z, y) here"))}});
+      {"frame", tinygltf::Value(std::string("glTF +Y up, metres: a toolkit point (x, y, z), Z up, is written as (x, z, -y)"))}});
   m.buffers.resize(1);
   tinygltf::Scene scene;
   PhysicsWriter phys{m, {}};

@@ -17,7 +17,9 @@
 #include <array>
 #include <cstring>
 #include <algorithm>
+#include <functional>
 #include <map>
+#include <set>
 
 #include "generator/io/export.h"
 #include "generator/io/print_kit.h"
@@ -253,6 +255,44 @@ TEST(Export, PrintKitPacksPlatesInsideTheBedWithoutOverlap) {
   EXPECT_THROW(parse_bed("250x-3", "--bed"), masonry::InvalidInput);
   EXPECT_THROW(parse_bed("250x210x3", "--bed"), masonry::InvalidInput);
   EXPECT_EQ(parse_bed("300X200", "--bed"), Eigen::Vector2d(300, 200));
+}
+
+TEST(Export, GlbAndObjLoadInAssimpUprightWithEveryBlock) {
+  // assimp's glTF 2.0 and OBJ importers (what Godot 3 and many engines use): one mesh per block
+  // (supports too), named by the block, and the dome's height along +Y
+  const ShellBlocks& t = model();
+  double zlo = 1e300, zhi = -1e300;
+  for (const auto& b : t.solids) zlo = std::min(zlo, b.vertices.col(2).minCoeff()), zhi = std::max(zhi, b.vertices.col(2).maxCoeff());
+  for (const char* ext : {"glb", "obj"}) {
+    const std::string bytes = std::string(ext) == "glb" ? blocks_glb(t, kSupports, ExportOptions{}) : blocks_obj(t, kSupports);
+    const fs::path p = temp(std::string("blocks.") + ext, bytes);
+    Assimp::Importer imp;
+    const aiScene* s = imp.ReadFile(p.string(), 0);
+    ASSERT_TRUE(s) << ext << ": " << imp.GetErrorString();
+    EXPECT_EQ(s->mNumMeshes, unsigned(t.solids.size() + kSupports.size())) << ext;
+    double ylo = 1e300, yhi = -1e300;
+    std::set<std::string> names;
+    // walk the node tree with its transforms (world positions as the importer's user sees them)
+    std::function<void(const aiNode*, aiMatrix4x4)> walk = [&](const aiNode* n, aiMatrix4x4 m) {
+      m = m * n->mTransformation;
+      for (unsigned k = 0; k < n->mNumMeshes; ++k) {
+        const aiMesh* mesh = s->mMeshes[n->mMeshes[k]];
+        const std::string name = n->mName.C_Str();
+        names.insert(name);
+        if (name.rfind("support", 0) == 0) continue;  // blocks only (supports reach below)
+        for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
+          const aiVector3D w = m * mesh->mVertices[v];
+          ylo = std::min(ylo, double(w.y)), yhi = std::max(yhi, double(w.y));
+        }
+      }
+      for (unsigned c = 0; c < n->mNumChildren; ++c) walk(n->mChildren[c], m);
+    };
+    walk(s->mRootNode, aiMatrix4x4());
+    EXPECT_NEAR(yhi - ylo, zhi - zlo, 1e-5) << ext;
+    EXPECT_NEAR(yhi, zhi, 1e-5) << ext;
+    EXPECT_TRUE(names.count("B0000")) << ext;
+    fs::remove(p);
+  }
 }
 
 TEST(Export, StlFilesReloadWatertight) {

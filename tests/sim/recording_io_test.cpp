@@ -298,9 +298,10 @@ TEST(RecordingIo, PngFramesAreCountValidPngsOfTheGivenWidth) {
 }
 
 TEST(RecordingIo, PngFramesFollowTheRecordedTranslation) {
-  // One box x ∈ [0, 1] seen from -y (screen x = world x). The frame spans the initial pose
-  // padded by 15 % each side, [-0.15, 1.15]: scale = width / 1.3 px/m. Translated by dx, the
-  // stone pixels span columns (0.15 + dx) · scale ... (1.15 + dx) · scale.
+  // One box x ∈ [0, 1] seen from -y (screen x = world x), translated by 0.1 in the second
+  // frame. The picture spans the box over the whole recording, [0, 1.1], padded by 15 % of
+  // that each side, [-0.165, 1.265]: scale = width / 1.43 px/m. Translated by dx, the stone
+  // pixels span columns (0.165 + dx) · scale ... (1.165 + dx) · scale.
   Assembly a;
   a.blocks.push_back(gen::box_block({0, 0, 0}, {1, 0.2, 0.5}));
   Recording r;
@@ -312,8 +313,8 @@ TEST(RecordingIo, PngFramesFollowTheRecordedTranslation) {
     f.rotation = {Eigen::Quaterniond::Identity()};
     r.frames.push_back(f);
   }
-  const int width = 260;
-  const double scale = width / 1.3;
+  const int width = 286;
+  const double scale = width / 1.43;
   const std::vector<std::string> png = recording_png_frames(a, r, 2, width);
   ASSERT_EQ(png.size(), 2u);
   for (int k = 0; k < 2; ++k) {
@@ -330,8 +331,8 @@ TEST(RecordingIo, PngFramesFollowTheRecordedTranslation) {
       }
     stbi_image_free(px);
     // outlines are drawn on the silhouette: one pixel either way on top of the fill's rounding
-    EXPECT_NEAR(left, (0.15 + dx) * scale, 1.5) << "frame " << k;
-    EXPECT_NEAR(right + 1, (1.15 + dx) * scale, 1.5) << "frame " << k;
+    EXPECT_NEAR(left, (0.165 + dx) * scale, 1.5) << "frame " << k;
+    EXPECT_NEAR(right + 1, (1.165 + dx) * scale, 1.5) << "frame " << k;
   }
 }
 
