@@ -38,10 +38,11 @@ std::string num(double v) {
 
 namespace {
 
-// Physics of one body in both drafts engines read: OMI_physics_body/OMI_physics_shape and
-// KHR_physics_rigid_bodies (colliders as convex hulls of collision meshes). `motion` on the
-// body's node (dynamic: with its mass; static bodies have colliders and no KHR motion),
-// colliders on the node itself (one convex shape) or on child nodes (one per convex piece).
+// Physics of one body in both drafts engines read: OMI_physics_body/OMI_physics_shape (convex
+// shapes referencing a mesh) and KHR_physics_rigid_bodies (collider geometry = the convex hull
+// of a node's mesh). `motion` on the body's node (dynamic: with its mass; static bodies have
+// colliders and no KHR motion), colliders on the node itself (one convex shape) or on child
+// nodes (one per convex piece, whose mesh sits on a node outside the scene: not drawn).
 struct PhysicsWriter {
   tinygltf::Model& m;
   tinygltf::Value::Array omi_shapes;
@@ -54,7 +55,7 @@ struct PhysicsWriter {
     omi_shapes.push_back(tinygltf::Value(sh));
     return static_cast<int>(omi_shapes.size() - 1);
   }
-  void collider(tinygltf::Node& n, int mesh) {
+  void collider(tinygltf::Node& n, int mesh, int mesh_node) {
     tinygltf::Value::Object omi = n.extensions.count("OMI_physics_body") ? n.extensions["OMI_physics_body"].Get<tinygltf::Value::Object>()
                                                                           : tinygltf::Value::Object{};
     tinygltf::Value::Object oc;
@@ -65,7 +66,7 @@ struct PhysicsWriter {
                                       ? n.extensions["KHR_physics_rigid_bodies"].Get<tinygltf::Value::Object>()
                                       : tinygltf::Value::Object{};
     tinygltf::Value::Object geom, kc;
-    geom["mesh"] = tinygltf::Value(mesh);
+    geom["node"] = tinygltf::Value(mesh_node);
     geom["convexHull"] = tinygltf::Value(true);
     kc["geometry"] = tinygltf::Value(geom);
     kc["physicsMaterial"] = tinygltf::Value(0);
@@ -147,18 +148,21 @@ std::string blocks_glb(const ShellBlocks& t, const std::vector<Block>& supports,
     n.extras = tinygltf::Value(ex);
     if (o.omi_physics) {
       phys.motion(n, !fixed, inf.mass.volume * o.density_kg_m3);
-      if (!pieces) phys.collider(n, n.mesh);
+      if (!pieces) phys.collider(n, n.mesh, int(m.nodes.size()));
     }
     const int node = int(m.nodes.size());
     scene.nodes.push_back(node);
     m.nodes.push_back(n);
     if (o.omi_physics && pieces)
       for (size_t k = 0; k < pieces->size(); ++k) {
-        tinygltf::Node c;
+        tinygltf::Node c, geometry;
         c.name = block_name(inf.id) + "_piece_" + std::to_string(k);
-        phys.collider(c, add_block_mesh(m, (*pieces)[k], inf.mass.centroid, -1));
+        geometry.name = c.name + "_geometry";  // outside the scene: referenced by the collider only
+        geometry.mesh = add_block_mesh(m, (*pieces)[k], inf.mass.centroid, -1);
+        phys.collider(c, geometry.mesh, int(m.nodes.size()) + 1);
         m.nodes[size_t(node)].children.push_back(int(m.nodes.size()));
         m.nodes.push_back(c);
+        m.nodes.push_back(geometry);
       }
   }
   for (size_t s = 0; s < supports.size(); ++s) {
@@ -172,7 +176,7 @@ std::string blocks_glb(const ShellBlocks& t, const std::vector<Block>& supports,
     n.extras = tinygltf::Value(ex);
     if (o.omi_physics) {
       phys.motion(n, false, 0.0);
-      phys.collider(n, n.mesh);
+      phys.collider(n, n.mesh, int(m.nodes.size()));
     }
     scene.nodes.push_back(int(m.nodes.size()));
     m.nodes.push_back(n);

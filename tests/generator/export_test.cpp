@@ -125,6 +125,7 @@ TEST(Export, GlbReloadsYUpWithTheSameNodesExtrasAndGeometry) {
     const auto& khr = n.extensions.at("KHR_physics_rigid_bodies");
     EXPECT_NEAR(khr.Get("motion").Get("mass").GetNumberAsDouble(), 2200 * t.info[b].mass.volume, 1e-9);
     EXPECT_TRUE(khr.Get("collider").Get("geometry").Get("convexHull").Get<bool>());
+    EXPECT_EQ(khr.Get("collider").Get("geometry").Get("node").GetNumberAsInt(), int(b));  // its own mesh
     EXPECT_EQ(n.extensions.at("OMI_physics_body").Get("motion").Get("type").Get<std::string>(), "dynamic");
   }
   // the dome (1.2 m high, 2 m wide in plan) stands along +Y
@@ -154,7 +155,8 @@ TEST(Export, GlbCarriesTheSimulationsPiecesAndFixedBlocks) {
   tinygltf::Model m;
   std::string err, warn;
   ASSERT_TRUE(loader.LoadBinaryFromMemory(&m, &err, &warn, reinterpret_cast<const unsigned char*>(glb.data()), unsigned(glb.size())));
-  ASSERT_EQ(m.nodes.size(), t.solids.size() + kSupports.size() + 2);
+  ASSERT_EQ(m.nodes.size(), t.solids.size() + kSupports.size() + 4);  // 2 pieces + 2 geometry nodes
+  EXPECT_EQ(m.scenes[0].nodes.size(), t.solids.size() + kSupports.size());  // geometry nodes outside the scene
   EXPECT_EQ(m.nodes[0].extensions.at("OMI_physics_body").Get("motion").Get("type").Get<std::string>(), "static");
   EXPECT_FALSE(m.nodes[0].extensions.at("KHR_physics_rigid_bodies").Has("motion"));
   const auto& n1 = m.nodes[1];
@@ -163,7 +165,10 @@ TEST(Export, GlbCarriesTheSimulationsPiecesAndFixedBlocks) {
   for (int c : n1.children) {
     const auto& piece = m.nodes[size_t(c)];
     EXPECT_EQ(piece.mesh, -1);  // not drawn
-    const int mesh = piece.extensions.at("KHR_physics_rigid_bodies").Get("collider").Get("geometry").Get("mesh").GetNumberAsInt();
+    const int geo = piece.extensions.at("KHR_physics_rigid_bodies").Get("collider").Get("geometry").Get("node").GetNumberAsInt();
+    const int mesh = m.nodes[size_t(geo)].mesh;
+    const int omi_shape = piece.extensions.at("OMI_physics_body").Get("collider").Get("shape").GetNumberAsInt();
+    EXPECT_EQ(m.extensions.at("OMI_physics_shape").Get("shapes").Get(omi_shape).Get("convex").Get("mesh").GetNumberAsInt(), mesh);
     EXPECT_EQ(m.accessors[size_t(m.meshes[size_t(mesh)].primitives[0].attributes.at("POSITION"))].count, 36u);  // a box
   }
 }
