@@ -69,6 +69,8 @@ struct Scene {
   double weight = 0.0;               // [N], scaled model
   double g = 9.81;
   double load_factor = 0.0;          // point load / weight applied now (recorded per frame)
+  double lowest_support = 0.0;       // lowest z of the supports (scaled): the floor of the aftermath
+  double friction = 0.8;
 
   Scene(const Assembly& a, const SimSettings& s) : world(make_def(a, s)) {
     if (a.blocks.empty()) throw InvalidInput("assembly has no blocks");
@@ -80,7 +82,12 @@ struct Scene {
     L = 1.0;
     span = a.span_m * scale;
     g = -s.world.gravity.z();
-    for (const auto& b : a.supports) world.add_block(scaled(b), BodyKind::Static, a.density_kg_m3, a.friction);
+    friction = a.friction;
+    lowest_support = INFINITY;
+    for (const auto& b : a.supports) {
+      world.add_block(scaled(b), BodyKind::Static, a.density_kg_m3, a.friction);
+      lowest_support = std::min(lowest_support, scale * b.vertices.col(2).minCoeff());
+    }
     for (size_t f = 0; f < a.formwork.size(); ++f) {
       formwork.push_back(world.add_block(scaled(a.formwork[f]), BodyKind::Kinematic, a.density_kg_m3, a.friction));
       formwork_dir.push_back(f < a.formwork_directions.size() ? a.formwork_directions[f] : Eigen::Vector3d(0, 0, -1));
@@ -158,14 +165,16 @@ double run_for(Scene& sc, const SimSettings& s, double seconds, Recording* rec, 
   return steps * dt;
 }
 
-// Recorded runs only, after a collapse was decided: the sequence goes on with `each` (the loads
-// held) until every block rests or has left the scene (3 L from its start; it falls on), or
-// aftermath_s is up. Rest: after 0.25 s, every block still in the scene slower than 1e-3 L per
-// second (a creeping collapse is not rest). Nothing of a verdict is measured here.
+// Recorded runs only, after a collapse was decided: the sequence goes on with `each` until every
+// block rests or has left the scene (3 L from its start; it falls on), or aftermath_s is up, on
+// a floor at the lowest support (a collapse ends on the ground). Rest: after 0.25 s, every block
+// still in the scene slower than 1e-3 L per second (a creeping collapse is not rest). Nothing of
+// a verdict is measured here.
 template <class Each>
 void aftermath(Scene& sc, const SimSettings& s, Recording* rec, Each each) {
   if (!rec || !(s.aftermath_s > 0)) return;
   rec->collapse_frame = static_cast<int>(rec->frames.size());
+  if (std::isfinite(sc.lowest_support)) sc.world.add_ground(sc.lowest_support, sc.friction);
   const double t0 = sc.world.time_s();
   auto settled = [&] {
     const bool early = sc.world.time_s() - t0 <= 0.25;
@@ -307,10 +316,11 @@ namespace {
 
 // After a standing release: displacements re-measured from the settled state, λ ramped at
 // `rate` up to `cap` with `apply(λ)` before each step, until a block moves by the collapse
-// displacement. Returns {collapsed, λ at collapse (or cap)}.
-template <class Apply>
+// displacement. Then, recording, the aftermath with the load `hold(λ)` (called once) returns
+// per step. Returns {collapsed, λ at collapse (or cap)}.
+template <class Apply, class Hold>
 std::pair<bool, double> ramp_until_collapse(Scene& sc, const SimSettings& s, double rate, double cap, Recording* rec,
-                                            Apply apply) {
+                                            Apply apply, Hold hold) {
   for (size_t b = 0; b < sc.blocks.size(); ++b) sc.x0[b] = sc.world.state(sc.blocks[b]).position;
   const double threshold = s.collapse_displacement * sc.L;
   double lambda = 0.0;
@@ -321,7 +331,7 @@ std::pair<bool, double> ramp_until_collapse(Scene& sc, const SimSettings& s, dou
           },
           [&] { return sc.max_disp() > threshold; });
   const bool collapsed = sc.max_disp() > threshold;
-  if (collapsed) aftermath(sc, s, rec, [&](double) { apply(lambda); });
+  if (collapsed && rec) aftermath(sc, s, rec, hold(lambda));
   return {collapsed, collapsed ? lambda : cap};
 }
 
@@ -342,10 +352,19 @@ LoadReport run_point_load(const Assembly& a, const SimSettings& s, int block, Re
     r.collapsed = true;
   } else {
     std::tie(r.collapsed, r.collapse_load_factor) =
-        ramp_until_collapse(sc, s, s.load_rate, s.max_load_factor, rec, [&](double lambda) {
-          sc.load_factor = lambda;
-          sc.world.apply_force(sc.blocks[r.block], Eigen::Vector3d(0, 0, -lambda * sc.weight));
-        });
+        ramp_until_collapse(
+            sc, s, s.load_rate, s.max_load_factor, rec,
+            [&](double lambda) {
+              sc.load_factor = lambda;
+              sc.world.apply_force(sc.blocks[r.block], Eigen::Vector3d(0, 0, -lambda * sc.weight));
+            },
+            [&](double lambda) {
+              // after the collapse the load is a dead weight on its block (a sandbag, not a force
+              // that would fling a block loose at λ W / m): its mass, falling with it at most at g
+              const BodyId id = sc.blocks[size_t(r.block)];
+              sc.world.set_mass(id, sc.world.mass(id) + lambda * sc.weight / sc.g);
+              return [](double) {};
+            });
     r.collapse_load_N = r.collapse_load_factor * r.release.total_weight_N;
   }
   r.wall_s = seconds_since(t0);
@@ -362,7 +381,8 @@ TiltReport run_tilt(const Assembly& a, const SimSettings& s, Recording* rec) {
     r.collapsed = true;
   } else {
     std::tie(r.collapsed, r.critical_tilt_factor) = ramp_until_collapse(
-        sc, s, s.tilt_rate, s.max_tilt, rec, [&](double lambda) { sc.world.set_gravity(Eigen::Vector3d(lambda * sc.g, 0, -sc.g)); });
+        sc, s, s.tilt_rate, s.max_tilt, rec, [&](double lambda) { sc.world.set_gravity(Eigen::Vector3d(lambda * sc.g, 0, -sc.g)); },
+        [](double) { return [](double) {}; });  // the tilt stays as it was (gravity is a setting)
   }
   r.wall_s = seconds_since(t0);
   return r;

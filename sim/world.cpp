@@ -153,10 +153,10 @@ BodyId World::add_box(const Eigen::Vector3d& h, double mass, const Eigen::Vector
   return impl_->push(std::move(b));
 }
 
-void World::add_ground(double height) {
+void World::add_ground(double height, double friction) {
   auto shape = std::make_unique<btStaticPlaneShape>(btVector3(0, 0, 1), height);
   btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, shape.get());
-  info.m_friction = 0.7;
+  info.m_friction = std::sqrt(friction);  // as add_block: Bullet combines friction as the product
   auto body = std::make_unique<btRigidBody>(info);
   impl_->world.addRigidBody(body.get());
   impl_->extra_shapes.push_back(std::move(shape));
@@ -198,6 +198,18 @@ void World::apply_force(BodyId id, const Eigen::Vector3d& f) {
   auto& b = impl_->at(id);
   b.body->activate(true);
   b.body->applyCentralForce(bt(f));
+}
+
+void World::set_mass(BodyId id, double mass_kg) {
+  auto& b = impl_->at(id);
+  const double inv = b.body->getInvMass();
+  if (b.kind != BodyKind::Dynamic || !(inv > 0) || !(mass_kg > 0)) throw InvalidInput("set_mass: not a dynamic body or mass <= 0");
+  const double k = mass_kg * inv;
+  const btVector3 inv_i = b.body->getInvInertiaDiagLocal();
+  const btVector3 inertia(inv_i.x() > 0 ? k / inv_i.x() : 0, inv_i.y() > 0 ? k / inv_i.y() : 0, inv_i.z() > 0 ? k / inv_i.z() : 0);
+  b.body->setMassProps(mass_kg, inertia);
+  b.body->updateInertiaTensor();
+  b.body->activate(true);
 }
 
 void World::step(int steps) {

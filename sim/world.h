@@ -57,8 +57,9 @@ class World {
                    double friction);
   /// Dynamic box with half extents [m] and mass [kg] at `centre` (Bullet's own inertia).
   BodyId add_box(const Eigen::Vector3d& half_extents, double mass_kg, const Eigen::Vector3d& centre);
-  /// Static ground plane z = height.
-  void add_ground(double height = 0.0);
+  /// Static ground plane z = height; `friction` is the Coulomb μ against a block of the same μ
+  /// (Bullet multiplies the bodies' coefficients: √μ is stored, as for blocks).
+  void add_ground(double height = 0.0, double friction = 0.49);
   /// Moves a kinematic body to its initial pose translated by `offset`.
   void set_kinematic_offset(BodyId id, const Eigen::Vector3d& offset);
   /// Takes a body out of the world (formwork removal).
@@ -68,6 +69,9 @@ class World {
   void set_damping(double linear, double angular);
   /// Central force [N] applied during the next step only.
   void apply_force(BodyId id, const Eigen::Vector3d& force);
+  /// Sets a dynamic body's mass [kg], its inertia scaled by the same factor (a dead load
+  /// spread like the block's own mass). \throws InvalidInput for a static body or mass <= 0.
+  void set_mass(BodyId id, double mass_kg);
   /// Advances `steps` fixed steps.
   void step(int steps = 1);
   RigidState state(BodyId id) const;
