@@ -419,7 +419,8 @@ Json verify_report(const sim::AssemblyScene& sc, const VerifyStage& v, const std
   j["status"] = v.result.status;
   j["static_equilibrium"] = v.result.feasible;
   j["static_load_factor"] = v.pattern == verify::LoadPattern::None ? Json(nullptr) : Json(v.result.load_factor);
-  j["tension_needed"] = v.result.tension_needed;
+  j["tension_needed"] = std::isfinite(v.result.tension_needed) ? Json(v.result.tension_needed) : Json(nullptr);
+  if (!v.result.note.empty()) j["note"] = v.result.note;
   j["hinges"] = v.result.hinges;
   j["sliding"] = v.result.sliding;
   j["friction"] = sc.assembly.friction;
@@ -445,7 +446,7 @@ Json verify_report(const sim::AssemblyScene& sc, const VerifyStage& v, const std
                    {"hinge", F.hinge},
                    {"sliding", F.sliding}});
   }
-  j["interface_forces"] = per;
+  j["interface_forces"] = v.result.forces_valid ? per : Json(nullptr);
   return j;
 }
 

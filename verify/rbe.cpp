@@ -7,6 +7,7 @@
 #include <chrono>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <set>
 #include <stdexcept>
@@ -390,7 +391,14 @@ void solve(RbeLp& lp, const std::vector<Interface>& ifs, LoadPattern pattern, do
     res.status = "infeasible";
     tension_slack_objective(lp, ifs);
     ClpSimplex slack;
-    if (solve_lp(lp, slack) != 0) throw std::runtime_error("CLP: the tension-slack problem failed");
+    const int slack_status = solve_lp(lp, slack);
+    if (slack_status == 1) {  // normal pulls cannot hold it either: shear is missing (friction 0)
+      res.tension_needed = std::numeric_limits<double>::infinity();
+      res.note = "no equilibrium even with tension at the joints: the blocks need shear (friction too low)";
+      res.forces_valid = false;
+      return;
+    }
+    if (slack_status != 0) throw std::runtime_error("CLP: the tension-slack problem failed (status " + std::to_string(slack_status) + ")");
     res.tension_needed = slack.objectiveValue() * unit / W;
     model = slack;
   } else if (status == 0) {
@@ -439,7 +447,10 @@ RbeResult solve_rbe(const gen::BlockAssembly& as, const std::vector<Interface>& 
   res.constraints = lp.nrow;
   ClpSimplex model;
   solve(lp, ifs, pattern, o.max_load_factor, unit, w.total, model, res);
-  extract_forces(lp, ifs, model.primalColumnSolution(), unit, as.friction, res);
+  if (res.forces_valid)
+    extract_forces(lp, ifs, model.primalColumnSolution(), unit, as.friction, res);
+  else
+    res.forces.assign(ifs.size(), InterfaceForce{});  // no solution: zero forces, one per interface
   res.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }

@@ -56,7 +56,10 @@ struct RbeResult {
   std::string status;               // "feasible", "infeasible", "collapse_load", "unbounded"
   bool feasible = false;            // an equilibrium exists under self-weight
   double load_factor = 0.0;         // max λ (PointLoad / Horizontal)
-  double tension_needed = 0.0;      // min Σ tension slack / total weight (0 when feasible)
+  double tension_needed = 0.0;      // min Σ tension slack / total weight (0 when feasible; +inf,
+                                    // null in reports, when tension alone cannot help: see note)
+  std::string note;                 // why there is no figure (e.g. friction 0: shear needed)
+  bool forces_valid = true;         // `forces` hold a solution (false: none exists, forces are zero)
   std::vector<InterfaceForce> forces;  // per interface, at the solution
   int hinges = 0, sliding = 0;
   int variables = 0, constraints = 0;

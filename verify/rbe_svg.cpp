@@ -1,6 +1,7 @@
 #include "verify/rbe_svg.h"
 
 #include <cstdio>
+#include <cmath>
 #include <sstream>
 
 namespace masonry::verify {
@@ -50,7 +51,8 @@ std::string rbe_svg(const gen::BlockAssembly& a, const std::vector<Interface>& i
   }
   s << "<text x=\"10\" y=\"" << f(H - 38) << "\">" << title << ": " << r.status;
   if (r.status == "collapse_load" || r.status == "unbounded") s << ", λ = " << r.load_factor;
-  if (!r.feasible) s << ", tension needed " << r.tension_needed << " of the weight";
+  if (!r.feasible && std::isfinite(r.tension_needed)) s << ", tension needed " << r.tension_needed << " of the weight";
+  if (!r.note.empty()) s << ", " << r.note;
   s << "</text>\n<text x=\"10\" y=\"" << f(H - 20)
     << "\">red: hinge (centre of pressure on the edge), orange: sliding, dots: centres of pressure</text>\n</svg>\n";
   return s.str();

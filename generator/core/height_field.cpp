@@ -1,5 +1,7 @@
 #include "generator/core/height_field.h"
 
+#include <Eigen/QR>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -7,6 +9,15 @@
 #include "generator/core/errors.h"
 
 namespace masonry::gen {
+
+double plane_deviation(const Eigen::MatrixX3d& P) {
+  const Eigen::Index n = P.rows();
+  if (n < 3) return 0.0;
+  Eigen::MatrixX3d A(n, 3);
+  A << P.col(0), P.col(1), Eigen::VectorXd::Ones(n);
+  const Eigen::Vector3d c = A.colPivHouseholderQr().solve(P.col(2));
+  return (A * c - P.col(2)).cwiseAbs().maxCoeff();
+}
 
 Eigen::VectorXd HeightField::heights(const Eigen::MatrixX2d& xy) const {
   Eigen::VectorXd h(xy.rows());

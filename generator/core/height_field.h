@@ -22,6 +22,11 @@ class HeightField {
   Eigen::VectorXd heights(const Eigen::MatrixX2d& xy) const;
 };
 
+/// Largest distance along z of `points` (#P x 3) from their least-squares plane z = a x + b y + c
+/// (0 for fewer than 3 points). A planar target (any tilt) cannot be a vault under vertical
+/// loads: the thrust network would lie in the plane, with infinite horizontal forces.
+double plane_deviation(const Eigen::MatrixX3d& points);
+
 /// A triangle mesh (#V x 3 vertices, #F x 3 triangles) taken as z(x, y).
 /// \throws InvalidInput when it is not a height field (overlapping xy projections, vertical
 /// or degenerate triangles, non-finite coordinates); `what` names the first offending triangle.

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -42,9 +43,12 @@ Eigen::VectorXd horizontal_forces(const TnaTopology& topo, const ThrustNetwork& 
   return f;
 }
 
+// Position of force f on a log scale from fmin to fmax, in [0, 1]; 0.5 when the range is empty
+// or collapses in floating point (forces equal to rounding: log fmax == log fmin gave 0/0).
 double log_t(double f, double fmin, double fmax) {
-  if (!(fmax > fmin) || !(f > 0) || !std::isfinite(f)) return 0.5;
-  return (std::log(f) - std::log(fmin)) / (std::log(fmax) - std::log(fmin));
+  const double span = std::log(fmax) - std::log(fmin);
+  if (!(span > 1e-12) || !(f > 0) || !std::isfinite(f) || !std::isfinite(span)) return 0.5;
+  return std::clamp((std::log(f) - std::log(fmin)) / span, 0.0, 1.0);
 }
 
 std::string edge_lines(const Eigen::MatrixX2d& P, const std::vector<std::array<int, 2>>& ab,

@@ -416,6 +416,27 @@ void read_fit(const Json& j, const Reader& r, Scene& sc) {
   if (f.contains("hausdorff_refine")) sc.hausdorff_refine = r.integer(f["hausdorff_refine"], "/fit/hausdorff_refine", 1, 64);
 }
 
+// A planar target (any tilt) cannot be a vault under vertical loads (plane_deviation): refused
+// when its heights on a 33 x 33 grid over the form diagram's bounding box (a few vertices of a
+// curved surface can be coplanar: a paraboloid's four corners) deviate from their least-squares
+// plane by at most 1e-9 of the plan's diagonal (the fit diverged or ended not_reachable).
+void check_not_planar(const HeightField& target, const Eigen::MatrixX2d& xy, const std::string& path) {
+  if (xy.rows() < 3) return;
+  const Eigen::RowVector2d lo = xy.colwise().minCoeff(), hi = xy.colwise().maxCoeff();
+  constexpr int n = 33;
+  Eigen::MatrixX3d P(n * n, 3);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const double x = lo.x() + (hi.x() - lo.x()) * i / (n - 1), y = lo.y() + (hi.y() - lo.y()) * j / (n - 1);
+      P.row(i * n + j) << x, y, target.height(x, y);
+    }
+  const double dev = plane_deviation(P);
+  const double diag = (hi - lo).norm();
+  if (dev <= 1e-9 * diag)
+    throw InvalidInput(path + ": /target: the surface is planar (its heights deviate from a plane by " + std::to_string(dev) +
+                       " m over a " + std::to_string(diag) + " m plan): a masonry vault under vertical loads needs curvature");
+}
+
 }  // namespace
 
 Scene parse_scene(const std::string& text, const std::string& path) {
@@ -473,6 +494,7 @@ PreparedForm build_form_diagram(const Scene& sc) {
   if (out.topo.unsupported.empty() || out.topo.edges.empty())
     throw InvalidInput(where + ": every vertex of the form diagram is supported (" + std::to_string(out.form.vertices.rows()) +
                        " vertices): nothing to fit; use a finer form diagram or fewer supports");
+  if (sc.target) check_not_planar(*sc.target, out.form.vertices, sc.path);
   return out;
 }
 

@@ -123,6 +123,12 @@ LoadedMesh load_mesh(const std::string& path, const std::string& where) {
     if (t[0] != t[1] && t[1] != t[2] && t[0] != t[2]) kept.push_back(t);
   }
   if (kept.empty()) throw InvalidInput(where + ": mesh '" + path + "' has no triangles");
+  {
+    const double diag = (m.V.colwise().maxCoeff() - m.V.colwise().minCoeff()).norm();
+    if (plane_deviation(m.V) <= 1e-9 * diag)
+      throw InvalidInput(where + ": mesh '" + path + "' is planar (" + std::to_string(kept.size()) + " triangles, " +
+                         std::to_string(m.V.rows()) + " vertices in one plane): a masonry vault under vertical loads needs curvature");
+  }
   m.F.resize(static_cast<Eigen::Index>(kept.size()), 3);
   for (size_t i = 0; i < kept.size(); ++i) m.F.row(static_cast<Eigen::Index>(i)) = kept[i].transpose();
   return m;

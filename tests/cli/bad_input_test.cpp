@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <regex>
 #include <string>
 
 #include "generator/core/errors.h"
@@ -81,6 +83,9 @@ INSTANTIATE_TEST_SUITE_P(
         Repro{"heightmap_height_huge", "fit {D}heightmap_height_huge.json", masonry::kExitInvalidInput, "/target/height"},
         Repro{"heightmap_tiny_size", "fit {D}heightmap_tiny_size.json", masonry::kExitInvalidInput, "/target/size/0"},
         Repro{"png_bomb", "fit {D}png_bomb.json", masonry::kExitInvalidInput, "20000 x 20000 pixels"},
+        Repro{"tiny_target_is_planar", "fit {D}tiny_target.json", masonry::kExitInvalidInput, "/target: the surface is planar"},
+        Repro{"mesh_single_triangle_is_planar", "fit {D}mesh_single_triangle.json", masonry::kExitInvalidInput,
+              "/target/mesh: mesh"},
         Repro{"closed_ring_is_a_polygon", "fit {D}closed_ring.json", masonry::kExitOk, ""},
         Repro{"count_negative", "blocks {D}paraboloid_small.json --count -5", masonry::kExitUsage, "--count"},
         Repro{"print_scale_huge", "blocks {D}paraboloid_small.json --print-scale 1e308", masonry::kExitUsage, "--print-scale"},
@@ -90,6 +95,47 @@ INSTANTIATE_TEST_SUITE_P(
               "point:BLOCK"},
         Repro{"load_pointless", "verify " MASONRY_SCENES_DIR "/arch.json --load pointless", masonry::kExitInvalidInput,
               "point:BLOCK"}),
+    [](const auto& param_info) { return param_info.param.name; });
+
+// Hard but valid inputs: the run ends with a result (exit 0, a status in report.json), and no
+// file of the output holds a non-finite number (the SVG writers once wrote stroke-width="-nan"
+// when every force of a network was equal to rounding; friction 0 in the LP was exit 1).
+struct Hard {
+  std::string name, args, status;
+};
+void PrintTo(const Hard& c, std::ostream* os) { *os << c.name; }
+class Hard_ : public ::testing::TestWithParam<Hard> {};
+
+TEST_P(Hard_, ResultWithFiniteOutputs) {
+  const Hard c = GetParam();
+  const fs::path out = fs::temp_directory_path() / ("masonry-hard-" + std::to_string(::getpid())) / c.name;
+  fs::remove_all(out);
+  std::string args = c.args;
+  for (size_t at; (at = args.find("{D}")) != std::string::npos;) args.replace(at, 3, data(""));
+  const Result r = run(args + " --out " + out.string() + " -q");
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::ifstream rep(out / "report.json");
+  const std::string report((std::istreambuf_iterator<char>(rep)), std::istreambuf_iterator<char>());
+  EXPECT_NE(report.find("\"status\": \"" + c.status + "\""), std::string::npos) << report.substr(0, 400);
+  const std::regex nonfinite(R"((^|[^A-Za-z_])[-+]?(nan|inf|infinity)([^A-Za-z_]|$))", std::regex::icase);
+  int files = 0;
+  for (const auto& e : fs::recursive_directory_iterator(out)) {
+    if (!e.is_regular_file() || e.path().extension() == ".png" || e.path().extension() == ".glb") continue;
+    std::ifstream in(e.path());
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::smatch m;
+    EXPECT_FALSE(std::regex_search(text, m, nonfinite)) << e.path() << ": " << m.str();
+    ++files;
+  }
+  EXPECT_GT(files, 1);
+  fs::remove_all(out.parent_path());
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Fuzz, Hard_,
+    ::testing::Values(Hard{"min_force_huge", "fit {D}min_force_huge.json", "not_reachable_in_compression"},
+                      Hard{"interior_wall_only", "fit {D}interior_wall_only.json", "not_reachable_in_compression"},
+                      Hard{"friction0_lp", "verify {D}friction0.json", "infeasible"}),
     [](const auto& param_info) { return param_info.param.name; });
 
 // Deep JSON (generated: 100,000 levels) used to exhaust the stack in the parser's recursive
