@@ -26,6 +26,7 @@ struct BlocksArgs {
 };
 
 int run_blocks(const BlocksArgs& a) {
+  gen::AtomicOutputDir::check(a.out, {a.scene});
   const pipeline::RunOptions ro{a.quiet, "blocks"};
   const std::set<std::string> formats = pipeline::parse_formats(a.formats);
   gen::PrintKitOptions print;

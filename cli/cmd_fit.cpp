@@ -18,6 +18,7 @@ struct FitArgs {
 
 int run_fit(const FitArgs& a) {
   const pipeline::RunOptions ro{a.quiet, "fit"};
+  gen::AtomicOutputDir::check(a.out, {a.scene});
   gen::Scene scene = gen::load_scene(a.scene, a.sets);
   ro.warn(a.scene, scene.warnings);
   const pipeline::FitStage fit = pipeline::run_fit(std::move(scene), {a.hausdorff_refine, a.retry}, ro);

@@ -13,6 +13,7 @@ struct FormArgs {
 };
 
 int run_form(const FormArgs& a) {
+  gen::AtomicOutputDir::check(a.out, {a.scene});
   const pipeline::RunOptions ro{a.quiet, "form"};
   gen::Scene scene = gen::load_scene(a.scene, a.sets);
   ro.warn(a.scene, scene.warnings);

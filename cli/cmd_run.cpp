@@ -51,6 +51,7 @@ int run_target(const RunArgs& a, const std::string& text) {
 }
 
 int run_all(const RunArgs& a) {
+  gen::AtomicOutputDir::check(a.out, {a.scene});
   const std::string text = pipeline::scene_text(a.scene, a.sets);
   if (!sim::has_assembly(text)) return run_target(a, text);
   const pipeline::RunOptions ro{a.quiet, "run"};

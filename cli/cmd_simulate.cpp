@@ -15,6 +15,7 @@ struct SimArgs {
 };
 
 int run_simulate(const SimArgs& a) {
+  gen::AtomicOutputDir::check(a.out, {a.scene});
   const pipeline::RunOptions ro{a.quiet, "simulate"};
   std::vector<std::string> sets = a.sets;
   if (!a.preset.empty()) sets.push_back("simulation.preset=" + a.preset);

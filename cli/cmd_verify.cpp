@@ -48,6 +48,7 @@ int run_verify_target(const VerifyArgs& a, const std::string& text) {
 }
 
 int run_verify(const VerifyArgs& a) {
+  gen::AtomicOutputDir::check(a.out, {a.scene});
   const pipeline::RunOptions ro{a.quiet, "verify"};
   const std::string text = pipeline::scene_text(a.scene, a.sets);
   if (!masonry::parse_json(text, a.scene).contains("assembly")) return run_verify_target(a, text);

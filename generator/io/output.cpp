@@ -1,6 +1,10 @@
 #include "generator/io/output.h"
 
+#include <fcntl.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <algorithm>
 #include <cmath>
@@ -151,6 +155,30 @@ std::string force_svg(const FormDiagram&, const TnaTopology& topo, const ThrustN
   return s.str();
 }
 
+namespace {
+constexpr const char* kMarker = ".masonry-output";
+}  // namespace
+
+void AtomicOutputDir::check(const std::filesystem::path& dir, const std::vector<std::filesystem::path>& inputs) {
+  namespace fs = std::filesystem;
+  if (dir.empty()) throw InvalidInput("--out: empty path");
+  std::error_code ec;
+  const fs::path out = fs::weakly_canonical(fs::absolute(dir, ec), ec);
+  if (fs::exists(out) && !fs::is_directory(out))
+    throw InvalidInput("--out " + dir.string() + ": exists and is not a folder");
+  if (fs::is_directory(out) && !fs::is_empty(out, ec) && !fs::exists(out / kMarker))
+    throw InvalidInput("--out " + dir.string() + ": a folder with other files (not an earlier masonry output: no " + kMarker +
+                       "); its contents would be replaced: choose a new or empty folder");
+  for (const auto& in : inputs) {
+    if (in.empty()) continue;
+    const fs::path p = fs::weakly_canonical(fs::absolute(in, ec), ec);
+    const auto rel = p.lexically_relative(out);
+    if (p == out || (!rel.empty() && *rel.begin() != ".."))
+      throw InvalidInput("--out " + dir.string() + ": contains the input " + in.string() +
+                         ", which the new output would replace: choose another folder");
+  }
+}
+
 AtomicOutputDir::AtomicOutputDir(std::filesystem::path dir) : dir_(std::move(dir)) {
   namespace fs = std::filesystem;
   const fs::path parent = dir_.has_parent_path() ? dir_.parent_path() : fs::path(".");
@@ -183,20 +211,36 @@ void AtomicOutputDir::write(const std::string& name, const std::string& content)
 void AtomicOutputDir::commit() {
   namespace fs = std::filesystem;
   std::error_code ec;
+  write(kMarker, "masonry output folder: replaced whole by the next run that writes here\n");
   if (!fs::exists(dir_)) {
     fs::rename(staging_, dir_, ec);
     if (ec) throw IoError(dir_.string() + ": cannot create output folder (" + ec.message() + ")");
-  } else {
-    if (!fs::is_directory(dir_)) throw IoError(dir_.string() + ": exists and is not a folder");
-    for (const auto& entry : fs::directory_iterator(staging_)) {
-      const fs::path target = dir_ / entry.path().filename();
-      if (entry.is_directory() && fs::is_directory(target)) fs::remove_all(target, ec);  // a folder is replaced whole
-      fs::rename(entry.path(), target, ec);
-      if (ec) throw IoError(target.string() + ": cannot write (" + ec.message() + ")");
+    committed_ = true;
+    return;
+  }
+  if (!fs::is_directory(dir_)) throw IoError(dir_.string() + ": exists and is not a folder");
+  if (!fs::is_empty(dir_, ec) && !fs::exists(dir_ / kMarker))
+    throw IoError(dir_.string() + ": not an earlier masonry output (no " + kMarker + "): left untouched");
+  // one atomic exchange: dir_ gets the new files, staging_ the old ones (then deleted)
+  if (::renameat2(AT_FDCWD, staging_.c_str(), AT_FDCWD, dir_.c_str(), RENAME_EXCHANGE) != 0) {
+    const int err = errno;
+    if (err != EINVAL && err != ENOSYS && err != ENOTSUP)
+      throw IoError(dir_.string() + ": cannot replace the output folder (" + std::strerror(err) + ")");
+    // no exchange on this file system: the old folder aside, the new one in, then delete
+    const fs::path old = staging_.string() + "-old";
+    fs::rename(dir_, old, ec);
+    if (ec) throw IoError(dir_.string() + ": cannot replace the output folder (" + ec.message() + ")");
+    fs::rename(staging_, dir_, ec);
+    if (ec) {
+      std::error_code ec2;
+      fs::rename(old, dir_, ec2);  // put the previous contents back
+      throw IoError(dir_.string() + ": cannot replace the output folder (" + ec.message() + ")");
     }
-    fs::remove_all(staging_, ec);
+    fs::create_directories(staging_, ec);
+    fs::rename(old, staging_ / "old", ec);
   }
   committed_ = true;
+  fs::remove_all(staging_, ec);  // the previous contents
 }
 
 }  // namespace masonry::gen

@@ -352,6 +352,47 @@ TEST(Run, TargetSceneGoesFromSurfaceToBulletVerdict) {
   EXPECT_FALSE(fs::exists(none));
 }
 
+// Output folders (issue 15): an earlier run's files never mix with a new run's (the folder is
+// swapped whole), a failed run leaves the previous contents untouched, and folders that are not
+// earlier outputs, files, or folders holding the input scene are refused before any work.
+TEST(Cli, OutputFolderIsReplacedWholeOrLeftUntouched) {
+  const fs::path d = fresh_dir("atomic");
+  const std::string scene = masonry::test::data_path("scenes/base.json");
+  ASSERT_EQ(run("blocks " + scene + " --out " + d.string() + " -q --count 30 --formats stl").code, 0);
+  ASSERT_TRUE(fs::exists(d / "stl"));
+  ASSERT_TRUE(fs::exists(d / ".masonry-output"));
+  // a fit into the same folder: the stale blocks files are gone, the fit's are there
+  ASSERT_EQ(run("fit " + scene + " --out " + d.string() + " -q").code, 0);
+  EXPECT_FALSE(fs::exists(d / "stl"));
+  EXPECT_FALSE(fs::exists(d / "parts.json"));
+  EXPECT_TRUE(fs::exists(d / "thrust.obj"));
+  const std::string report = slurp(d / "report.json");
+  // a failed run (bad key) leaves every file as it was
+  const RunResult bad = run("fit " + scene + " --out " + d.string() + " -q --set fit.max_iterations=-3");
+  EXPECT_EQ(bad.code, masonry::kExitInvalidInput) << bad.output;
+  EXPECT_EQ(slurp(d / "report.json"), report);
+  // nothing staged is left next to it
+  for (const auto& e : fs::directory_iterator(d.parent_path()))
+    EXPECT_EQ(e.path().filename().string().find(".partial"), std::string::npos) << e.path();
+  // refused before any work: a folder of other files, a file, a folder holding the scene
+  const fs::path mine = fresh_dir("atomic-mine");
+  fs::create_directories(mine);
+  std::ofstream(mine / "thesis.tex") << "precious";
+  const RunResult r1 = run("fit " + scene + " --out " + mine.string() + " -q");
+  EXPECT_EQ(r1.code, masonry::kExitInvalidInput) << r1.output;
+  EXPECT_NE(r1.output.find("not an earlier masonry output"), std::string::npos) << r1.output;
+  EXPECT_EQ(slurp(mine / "thesis.tex"), "precious");
+  const RunResult r2 = run("fit " + scene + " --out " + (mine / "thesis.tex").string() + " -q");
+  EXPECT_EQ(r2.code, masonry::kExitInvalidInput) << r2.output;
+  fs::copy_file(scene, d / "scene.json");
+  const RunResult r3 = run("fit " + (d / "scene.json").string() + " --out " + d.string() + " -q");
+  EXPECT_EQ(r3.code, masonry::kExitInvalidInput) << r3.output;
+  EXPECT_NE(r3.output.find("contains the input"), std::string::npos) << r3.output;
+  EXPECT_TRUE(fs::exists(d / "scene.json"));
+  fs::remove_all(d);
+  fs::remove_all(mine);
+}
+
 TEST(Cli, OutputsAreDeterministic) {
   const fs::path a = fresh_dir("det-a"), b = fresh_dir("det-b");
   const std::string scene = masonry::test::data_path("scenes/base.json");
