@@ -8,8 +8,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <cctype>
+#include <cstring>
 #include <iterator>
-#include <regex>
 #include <string>
 
 #include "generator/core/errors.h"
@@ -103,6 +104,23 @@ INSTANTIATE_TEST_SUITE_P(
 struct Hard {
   std::string name, args, status;
 };
+
+// The first word "nan", "inf" or "infinity" (any case, any sign) standing alone in `text`, with
+// its surroundings; empty when there is none ("infeasible" is a word of its own).
+std::string nonfinite_token(const std::string& text) {
+  auto word = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
+  std::string low(text);
+  for (char& c : low) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  for (size_t i = 0; i < low.size(); ++i) {
+    if (i > 0 && word(low[i - 1])) continue;
+    for (const char* tok : {"infinity", "inf", "nan"}) {
+      const size_t n = std::strlen(tok);
+      if (low.compare(i, n, tok) == 0 && (i + n == low.size() || !word(low[i + n])))
+        return text.substr(i >= 20 ? i - 20 : 0, n + 40);
+    }
+  }
+  return {};
+}
 void PrintTo(const Hard& c, std::ostream* os) { *os << c.name; }
 class Hard_ : public ::testing::TestWithParam<Hard> {};
 
@@ -117,14 +135,13 @@ TEST_P(Hard_, ResultWithFiniteOutputs) {
   std::ifstream rep(out / "report.json");
   const std::string report((std::istreambuf_iterator<char>(rep)), std::istreambuf_iterator<char>());
   EXPECT_NE(report.find("\"status\": \"" + c.status + "\""), std::string::npos) << report.substr(0, 400);
-  const std::regex nonfinite(R"((^|[^A-Za-z_])[-+]?(nan|inf|infinity)([^A-Za-z_]|$))", std::regex::icase);
   int files = 0;
   for (const auto& e : fs::recursive_directory_iterator(out)) {
     if (!e.is_regular_file() || e.path().extension() == ".png" || e.path().extension() == ".glb") continue;
     std::ifstream in(e.path());
     const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    std::smatch m;
-    EXPECT_FALSE(std::regex_search(text, m, nonfinite)) << e.path() << ": " << m.str();
+    const std::string bad = nonfinite_token(text);
+    EXPECT_TRUE(bad.empty()) << e.path() << ": " << bad;
     ++files;
   }
   EXPECT_GT(files, 1);
