@@ -21,9 +21,7 @@ double smoothstep(double x) {
 double vertex_penetration(const gen::Block& a, const gen::Block& b) {
   std::vector<std::pair<Eigen::Vector3d, double>> planes;
   for (const auto& f : b.faces) {
-    Eigen::Vector3d n = Eigen::Vector3d::Zero();
-    for (size_t k = 0; k < f.size(); ++k)
-      n += Eigen::Vector3d(b.vertices.row(f[k])).cross(Eigen::Vector3d(b.vertices.row(f[(k + 1) % f.size()])));
+    Eigen::Vector3d n = gen::newell_normal(b.vertices, f);
     n.normalize();
     planes.emplace_back(n, n.dot(b.vertices.row(f[0]).transpose()));
   }

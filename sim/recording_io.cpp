@@ -105,9 +105,7 @@ void add_channel(tinygltf::Animation& anim, int input, int output, int node, con
 std::vector<std::array<int, 2>> feature_edges(const gen::Block& b) {
   std::map<std::pair<int, int>, std::vector<Eigen::Vector3d>> normals;
   for (const auto& f : b.faces) {
-    Eigen::Vector3d n = Eigen::Vector3d::Zero();
-    for (size_t k = 0; k < f.size(); ++k)
-      n += Eigen::Vector3d(b.vertices.row(f[k])).cross(Eigen::Vector3d(b.vertices.row(f[(k + 1) % f.size()])));
+    Eigen::Vector3d n = gen::newell_normal(b.vertices, f);
     if (n.norm() > 0) n.normalize();
     for (size_t k = 0; k < f.size(); ++k) {
       const int u = f[k], v = f[(k + 1) % f.size()];
@@ -310,6 +308,14 @@ std::vector<std::string> recording_png_frames(const Assembly& a, const Recording
   std::vector<std::vector<std::array<int, 2>>> block_edges, support_edges;
   for (const auto& b : a.blocks) block_edges.push_back(feature_edges(b));
   for (const auto& b : a.supports) support_edges.push_back(feature_edges(b));
+  const bool loaded = rec.load_block >= 0 && size_t(rec.load_block) < a.blocks.size();
+  double max_load = 0, top = 0;  // the load marker: the same for every frame
+  if (loaded) {
+    for (const auto& f : rec.frames) max_load = std::max(max_load, f.load_N);
+    const gen::Block& lb = a.blocks[size_t(rec.load_block)];
+    top = top_offset(lb, gen::mass_properties(lb).centroid);
+  }
+  const gen::Block arrow = load_arrow();
   for (int k = 0; k < count; ++k) {
     const size_t fi = frame_index(rec, count, k);
     const Frame& fr = rec.frames[fi];
@@ -346,14 +352,9 @@ std::vector<std::string> recording_png_frames(const Assembly& a, const Recording
            a.support_id(s) >= 0 ? Eigen::Vector3d(0.72, 0.66, 0.56) : Eigen::Vector3d(0.55, 0.55, 0.58), 1.0, &support_edges[s]);
     for (size_t b = 0; b < a.blocks.size(); ++b)
       draw(a.blocks[b], fr.rotation[b], rec.initial_centroid[b], fr.position[b], {0.85, 0.74, 0.58}, 1.0, &block_edges[b]);
-    if (rec.load_block >= 0 && size_t(rec.load_block) < a.blocks.size() && fr.load_N > 0 &&
-        in_scene(fr, size_t(rec.load_block))) {  // the point load (gone with its block when that fell away)
-      double max_load = 0;
-      for (const auto& f : rec.frames) max_load = std::max(max_load, f.load_N);
-      const gen::Block& lb = a.blocks[size_t(rec.load_block)];
-      const Eigen::Vector3d tip =
-          fr.position[size_t(rec.load_block)] + Eigen::Vector3d(0, 0, top_offset(lb, gen::mass_properties(lb).centroid));
-      draw(load_arrow(), Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero(), tip, {0.85, 0.1, 0.1},
+    if (loaded && fr.load_N > 0 && in_scene(fr, size_t(rec.load_block))) {  // the point load (gone with its block when that fell away)
+      const Eigen::Vector3d tip = fr.position[size_t(rec.load_block)] + Eigen::Vector3d(0, 0, top);
+      draw(arrow, Eigen::Quaterniond::Identity(), Eigen::Vector3d::Zero(), tip, {0.85, 0.1, 0.1},
            0.2 * a.span_m * std::max(0.05, fr.load_N / max_load));
     }
     std::string png = raster::encode_png(img);

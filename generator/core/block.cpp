@@ -47,13 +47,17 @@ MassProperties mass_properties(const Block& b) {
   return mp;
 }
 
+Eigen::Vector3d newell_normal(const Eigen::MatrixX3d& V, const std::vector<int>& f) {
+  Eigen::Vector3d n = Eigen::Vector3d::Zero();
+  for (size_t k = 0; k < f.size(); ++k) n += Eigen::Vector3d(V.row(f[k])).cross(Eigen::Vector3d(V.row(f[(k + 1) % f.size()])));
+  return n;
+}
+
 double concavity(const Block& b) {
   const double size = (b.vertices.colwise().maxCoeff() - b.vertices.colwise().minCoeff()).norm();
   double worst = 0;
   for (const auto& f : b.faces) {
-    Eigen::Vector3d n = Eigen::Vector3d::Zero();
-    for (size_t k = 0; k < f.size(); ++k)
-      n += Eigen::Vector3d(b.vertices.row(f[k])).cross(Eigen::Vector3d(b.vertices.row(f[(k + 1) % f.size()])));
+    Eigen::Vector3d n = newell_normal(b.vertices, f);
     if (n.norm() <= 0) return INFINITY;
     n.normalize();
     const double d = n.dot(b.vertices.row(f[0]).transpose());

@@ -27,6 +27,10 @@ struct MassProperties {
 /// Negative volume means inward-oriented faces.
 MassProperties mass_properties(const Block& block);
 
+/// Newell normal of polygon `face` over the vertex rows V (#V x 3): its length is twice the
+/// polygon's area, its direction the outward normal of a counter-clockwise face.
+Eigen::Vector3d newell_normal(const Eigen::MatrixX3d& V, const std::vector<int>& face);
+
 /// Largest distance of a vertex outside the plane of a face (Newell normal), over the
 /// bounding-box diagonal: 0 for a convex block (INFINITY for a degenerate face).
 double concavity(const Block& block);

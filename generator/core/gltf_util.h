@@ -71,9 +71,7 @@ inline int add_accessor(tinygltf::Model& m, int view, int component, int type, s
 inline int add_block_mesh(tinygltf::Model& m, const gen::Block& b, const Eigen::Vector3d& origin, int material) {
   std::vector<float> pos, nrm;
   for (const auto& f : b.faces) {
-    Eigen::Vector3d n = Eigen::Vector3d::Zero();
-    for (size_t k = 0; k < f.size(); ++k)
-      n += Eigen::Vector3d(b.vertices.row(f[k])).cross(Eigen::Vector3d(b.vertices.row(f[(k + 1) % f.size()])));
+    Eigen::Vector3d n = newell_normal(b.vertices, f);
     n = to_gltf(n.normalized());
     for (size_t k = 1; k + 1 < f.size(); ++k)
       for (int c : {f[0], f[k], f[k + 1]}) {

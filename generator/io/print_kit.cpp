@@ -59,12 +59,6 @@ double polygon_area(const std::vector<Eigen::Vector2d>& p) {
   return 0.5 * a;
 }
 
-// Newell normal of face f of the vertex rows V; its length is twice the face's area.
-Eigen::Vector3d newell(const Eigen::MatrixX3d& V, const std::vector<int>& f) {
-  Eigen::Vector3d n = Eigen::Vector3d::Zero();
-  for (size_t k = 0; k < f.size(); ++k) n += Eigen::Vector3d(V.row(f[k])).cross(Eigen::Vector3d(V.row(f[(k + 1) % f.size()])));
-  return n;
-}
 
 struct Candidate {
   Eigen::Vector3d n;  // outward unit normal of the supporting plane (turned to -z on the bed)
@@ -93,11 +87,11 @@ Candidate best_plane(const ShellBlocks& t, int b, const Eigen::MatrixX3d& V, dou
   }
   std::vector<Eigen::Vector3d> dirs;
   for (const auto& f : blk.faces)
-    if (const Eigen::Vector3d n = newell(V, f); n.norm() > 0) dirs.push_back(n.normalized());
+    if (const Eigen::Vector3d n = newell_normal(V, f); n.norm() > 0) dirs.push_back(n.normalized());
   if (lay)  // the mean intrados (outward: down the shell) and extrados planes
     for (const auto* faces : {&lay->intrados_faces, &lay->extrados_faces}) {
       Eigen::Vector3d n = Eigen::Vector3d::Zero();
-      for (int f : *faces) n += newell(V, blk.faces[size_t(f)]);
+      for (int f : *faces) n += newell_normal(V, blk.faces[size_t(f)]);
       if (n.norm() > 0) dirs.push_back(n.normalized());
     }
   Candidate best, best_fraction;
@@ -114,7 +108,7 @@ Candidate best_plane(const ShellBlocks& t, int b, const Eigen::MatrixX3d& V, dou
       bool on = true;
       for (int v : tri) on = on && h[v] >= top - tol;
       if (!on) continue;
-      const Eigen::Vector3d fn = newell(V, tri);
+      const Eigen::Vector3d fn = newell_normal(V, tri);
       if (fn.dot(n) <= 0) continue;  // an inner face of a fold
       const double a = 0.5 * fn.dot(n);  // projected area on the bed
       c.contact += a;
