@@ -2,10 +2,13 @@
 // exports for 3D printing (STL per block, parts manifest, 3MF kit) and game engines (GLB), OBJ,
 // the pattern in plan (SVG) and a render (PNG).
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <optional>
 
 #include "cli/commands.h"
+#include "generator/core/input_file.h"
+#include "generator/core/json_reader.h"
 #include "generator/io/targets.h"
 #include "pipeline/outputs.h"
 #include "pipeline/report.h"
@@ -42,7 +45,7 @@ int run_blocks(const BlocksArgs& a) {
   pipeline::Json base = pipeline::Json::object();
   double spacing = 0;
   if (a.fit_from.empty()) {
-    fit.emplace(pipeline::run_fit(std::move(scene), {0, a.retry}, ro));
+    fit.emplace(pipeline::run_fit(std::move(scene), {.retry = a.retry}, ro));
     if (fit->failed()) {
       pipeline::write_failed_fit(*fit, a.out, "blocks");
       return kExitStrict;
@@ -52,9 +55,9 @@ int run_blocks(const BlocksArgs& a) {
     base = pipeline::fit_report(*fit, "blocks");
   } else {
     const gen::LoadedMesh m = gen::load_mesh(a.fit_from + "/thrust.obj", "--fit-from " + a.fit_from);
-    std::ifstream in(a.fit_from + "/report.json");
-    if (in) {
-      const auto previous = pipeline::Json::parse(in, nullptr, false);
+    const std::string previous_report = a.fit_from + "/report.json";
+    if (std::filesystem::is_regular_file(previous_report)) {  // optional: the figures of the fit it reuses
+      const auto previous = parse_json(read_input_file(previous_report, "report", kMaxJsonFileBytes), previous_report);
       if (previous.is_object()) base = previous;
     }
     base["fit_from"] = a.fit_from;
@@ -96,7 +99,7 @@ CLI::App* add_blocks_command(CLI::App& app, int& exit_code) {
   cmd->add_flag("--retry", args->retry, "When the fit gives no surface, try a grid form diagram (~576 square cells), then fit.method=reciprocal; report which was used");
   cmd->add_option("--set", args->sets, "Override a scene key (repeatable)");
   cmd->add_option("--thickness", args->thickness, "Shell thickness [m] (default blocks.thickness, else material.thickness)");
-  cmd->add_option("--count", args->count, "Target number of blocks (default blocks.count = 250)")->check(CLI::Range(2, 1000000));
+  cmd->add_option("--count", args->count, "Target number of blocks (default blocks.count = 250)")->check(CLI::Range(2, kMaxBlocks));
   cmd->add_option("--size", args->size, "Block size along the courses [m] (overrides --count)")->check(CLI::Range(1e-6, 1e6));
   cmd->add_option("--print-scale", args->print_scale, "Model length / real length for STL and 3MF (e.g. 0.1 for 1:10)")
       ->check(CLI::Range(1e-6, 1e3));

@@ -13,7 +13,8 @@ struct FitArgs {
   bool quiet = false;
   bool strict = false;
   bool retry = false;
-  int hausdorff_refine = 0;  // 0: the scene's fit.hausdorff_refine, else 8
+  int hausdorff_refine = 0;  // 0: the scene's fit.hausdorff_refine, else adaptive
+  bool no_hausdorff = false;
 };
 
 int run_fit(const FitArgs& a) {
@@ -21,7 +22,7 @@ int run_fit(const FitArgs& a) {
   gen::AtomicOutputDir::check(a.out, {a.scene});
   gen::Scene scene = gen::load_scene(a.scene, a.sets);
   ro.warn(a.scene, scene.warnings);
-  const pipeline::FitStage fit = pipeline::run_fit(std::move(scene), {a.hausdorff_refine, a.retry}, ro);
+  const pipeline::FitStage fit = pipeline::run_fit(std::move(scene), {.hausdorff_refine = a.hausdorff_refine, .skip_hausdorff = a.no_hausdorff, .retry = a.retry}, ro);
   gen::AtomicOutputDir out(a.out);
   pipeline::write_fit_outputs(out, fit, true);
   out.write("report.json", pipeline::fit_report(fit).dump(2) + "\n");
@@ -39,8 +40,9 @@ CLI::App* add_fit_command(CLI::App& app, int& exit_code) {
   cmd->add_option("scene", args->scene, "Scene file (JSON, see scenes/README.md)")->required();
   cmd->add_option("--out", args->out, "Output folder (created; written atomically)")->required();
   cmd->add_option("--set", args->sets, "Override a scene key: --set fit.max_angle_deg=0.001 (repeatable)");
-  cmd->add_option("--hausdorff-refine", args->hausdorff_refine, "Hausdorff target sampling: subdivisions per triangle (default: fit.hausdorff_refine, else 8)")
+  cmd->add_option("--hausdorff-refine", args->hausdorff_refine, "Fixed Hausdorff target sampling, subdivisions per triangle (default: fit.hausdorff_refine, else adaptive from fit.hausdorff_error)")
       ->check(CLI::Range(1, 64));
+  cmd->add_flag("--no-hausdorff", args->no_hausdorff, "Skip the Hausdorff distance (as fit.hausdorff = false; report keys null, hausdorff_skipped true)");
   cmd->add_flag("--quiet,-q", args->quiet, "No progress on stderr");
   cmd->add_flag("--retry", args->retry, "When the fit gives no surface, try a grid form diagram (~576 square cells), then fit.method=reciprocal; report which was used");
   cmd->add_flag("--strict", args->strict, "Exit 6 unless the result is converged and self-supporting");

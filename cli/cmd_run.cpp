@@ -25,7 +25,7 @@ int run_target(const RunArgs& a, const std::string& text) {
   const std::set<std::string> formats = pipeline::parse_formats(a.formats);
   gen::PrintKitOptions print;
   print.bed_mm = gen::parse_bed(a.bed, "--bed");
-  const pipeline::TargetRun t = pipeline::run_target(text, a.scene, ro, {0, a.retry}, print);
+  const pipeline::TargetRun t = pipeline::run_target(text, a.scene, ro, {.retry = a.retry}, print);
   const pipeline::FitStage& fit = t.fit;
   if (t.stopped_after_fit) {
     pipeline::write_failed_fit(fit, a.out, "run");

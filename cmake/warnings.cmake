@@ -1,6 +1,9 @@
 # masonry_set_warnings(target): project warning flags, PRIVATE only.
 function(masonry_set_warnings target)
-  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow=local)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(${target} PRIVATE -Wshadow=local)
+  endif()
   if(MASONRY_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()

@@ -6,11 +6,14 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <fstream>
 #include <iostream>
 #include <sstream>
 
 #include "generator/core/errors.h"
+#include "generator/core/input_file.h"
 #include "generator/core/json_reader.h"
 #include "generator/tna/metrics.h"
 #include "sim/shell_physics.h"
@@ -39,11 +42,7 @@ void RunOptions::warn(const std::string& path, const std::vector<std::string>& w
 }
 
 std::string scene_text(const std::string& path, const std::vector<std::string>& sets) {
-  std::ifstream in(path);
-  if (!in) throw IoError(path + ": cannot open scene file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return gen::apply_overrides(ss.str(), sets, path);
+  return gen::apply_overrides(read_input_file(path, "scene file", kMaxJsonFileBytes), sets, path);
 }
 
 FormStage run_form(gen::Scene scene, const RunOptions& ro) {
@@ -146,15 +145,27 @@ FitStage run_fit_once(gen::Scene scene, const FitOptions& fo, const RunOptions& 
   const Eigen::VectorXd h = scene.target->heights(net.form);
   f.max_height_error = (net.z - h).cwiseAbs().maxCoeff() / f.diagonal;
   const Eigen::MatrixX3i T = gen::triangulate_faces(f.final_form, net.form);
-  const int refine = fo.hausdorff_refine > 0 ? fo.hausdorff_refine : scene.hausdorff_refine.value_or(kDefaultHausdorffRefine);
-  try {
-    f.hausdorff = gen::hausdorff_to_target(net.form, net.z, T, *scene.target, refine);
-  } catch (const InvalidInput& e) {
-    throw InvalidInput(scene.path + ": " + e.what());
+  const int refine = fo.hausdorff_refine > 0 ? fo.hausdorff_refine : scene.hausdorff_refine.value_or(0);
+  f.hausdorff_skipped = fo.skip_hausdorff || !scene.hausdorff;
+  if (f.hausdorff_skipped) {
+    f.hausdorff.distance = f.hausdorff.s_to_h = f.hausdorff.h_to_s = std::numeric_limits<double>::quiet_NaN();
+  } else {
+    try {
+      f.hausdorff = gen::hausdorff_to_target(net.form, net.z, T, *scene.target, refine, scene.hausdorff_error);
+    } catch (const InvalidInput& e) {
+      throw InvalidInput(scene.path + ": " + e.what());
+    }
   }
   f.time_metrics_s = seconds_since(t0);
-  ro.log("Err " + std::to_string(f.max_relative_residual) + ", max angle " + std::to_string(f.max_angle_deg) + " deg, d_H " +
-         std::to_string(f.hausdorff.distance / f.diagonal));
+  {
+    char line[200];
+    std::snprintf(line, sizeof line, "Err %.3g, max angle %.3g deg, d_H %s", f.max_relative_residual, f.max_angle_deg,
+                  f.hausdorff_skipped ? "skipped" : std::to_string(f.hausdorff.distance / f.diagonal).c_str());
+    if (!f.hausdorff_skipped)
+      std::snprintf(line, sizeof line, "Err %.3g, max angle %.3g deg, d_H %.3g (%lld target triangles, %.2f s)", f.max_relative_residual,
+                    f.max_angle_deg, f.hausdorff.distance / f.diagonal, f.hausdorff.target_triangles, f.time_metrics_s);
+    ro.log(line);
+  }
   f.scene = std::move(scene);
   f.time_total_s = seconds_since(t_start);
   return f;

@@ -66,7 +66,8 @@ struct FitStage {
   double max_relative_residual = 0.0;///< Err
   double max_angle_deg = 0.0, mean_angle_deg = 0.0;
   double max_height_error = 0.0;     ///< over the diagonal
-  gen::HausdorffResult hausdorff;    ///< absolute [m]
+  gen::HausdorffResult hausdorff;    ///< absolute [m]; NaN distances when skipped
+  bool hausdorff_skipped = false;    ///< fit.hausdorff = false or --no-hausdorff
   double time_form_s = 0.0, time_metrics_s = 0.0, time_total_s = 0.0;
   /// With FitOptions::retry: the alternative that gave this result ("scene" = the scene's own
   /// settings) and every attempt in order with its outcome (status or error message).
@@ -76,11 +77,12 @@ struct FitStage {
   /// reachable in compression, or not self-supporting).
   bool failed() const;
 };
-/// Target sampling of the Hausdorff distance (subdivisions per triangle) unless the scene sets
-/// fit.hausdorff_refine or the caller FitOptions::hausdorff_refine.
-inline constexpr int kDefaultHausdorffRefine = 8;
 struct FitOptions {
-  int hausdorff_refine = 0;      ///< > 0: overrides the scene's fit.hausdorff_refine (CLI --hausdorff-refine)
+  /// > 0: fixed Hausdorff target sampling (subdivisions per triangle), overriding the scene's
+  /// fit.hausdorff_refine (CLI --hausdorff-refine); 0: the scene's, else adaptive from
+  /// fit.hausdorff_error (gen::hausdorff_to_target).
+  int hausdorff_refine = 0;
+  bool skip_hausdorff = false;   ///< CLI --no-hausdorff (as fit.hausdorff = false)
   /// CLI --retry: when the scene's own settings give no surface (a failed status, or a form
   /// diagram that cannot be built), try the documented alternatives in order — a grid form
   /// diagram of ~576 square cells over the domain ("grid"), then the paper's fit method (fit.method = reciprocal) on the

@@ -108,6 +108,10 @@ Json fit_report(const FitStage& f, const std::string& command) {
   r["hausdorff_s_to_h"] = nan_to_null(f.hausdorff.s_to_h / f.diagonal);
   r["hausdorff_h_to_s"] = nan_to_null(f.hausdorff.h_to_s / f.diagonal);
   r["hausdorff_error_bound"] = f.hausdorff.error_bound / f.diagonal;
+  r["hausdorff_skipped"] = f.hausdorff_skipped;
+  r["hausdorff_sampling_error"] = f.hausdorff.sampling_error / f.diagonal;
+  r["hausdorff_target_triangles"] = f.hausdorff.target_triangles;
+  r["hausdorff_max_refine"] = f.hausdorff.max_refine;
   r["max_height_error"] = nan_to_null(f.max_height_error);
   r["bounding_box_diagonal"] = f.diagonal;
   r["scale_r"] = f.net.scale_r;

@@ -10,6 +10,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3  # scenes/generality/generate.py and benchmarks/generality/run.py (generality_suite.subset test)
   chromium prusa-slicer  # real clients of the exports (tests/web: three.js in headless Chromium, slicing the print kit)
+  clang libfuzzer-14-dev libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer targets of tests/fuzz
 )
 command -v node > /dev/null 2>&1 || packages+=(nodejs npm)  # glTF validator tests
 missing=()

@@ -1,11 +1,13 @@
 #include "sim/assembly_scene.h"
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <set>
 
 #include "generator/core/errors.h"
 #include "generator/core/json_reader.h"
+#include "generator/core/limits.h"
 
 namespace masonry::sim {
 namespace {
@@ -59,6 +61,17 @@ SimulationSpec read_simulation(const Json& j, const Reader& r) {
   if (spec.protocol != "formwork" && spec.protocol != "point-load" && spec.protocol != "tilt")
     r.fail("/simulation/protocol", "expected formwork, point-load or tilt");
   spec.load_block = r.integer(sim, "load_block", P, -1, -1, 1000000);
+  // the longest protocol (ramp, settle, then the load or tilt ramp to its cap, then the aftermath)
+  const double longest = s.gravity_ramp_s + s.formwork_lower_s + s.settle_s +
+                         std::max(s.max_load_factor / s.load_rate, s.max_tilt / s.tilt_rate) + s.aftermath_s;
+  if (longest / s.world.time_step_s > kMaxSimulationSteps)
+    r.fail("/simulation/time_step", "the longest protocol (" + std::to_string(longest) + " s simulated) would take " +
+                                        std::to_string(longest / s.world.time_step_s) + " steps (at most " +
+                                        std::to_string(static_cast<long long>(kMaxSimulationSteps)) + ")");
+  if (longest * s.sample_rate_hz > kMaxRecordedFrames)
+    r.fail("/simulation/sample_rate", "the longest protocol (" + std::to_string(longest) + " s simulated) would record " +
+                                          std::to_string(longest * s.sample_rate_hz) + " frames (at most " +
+                                          std::to_string(static_cast<long long>(kMaxRecordedFrames)) + ")");
   // gravity of the scene's material (also the fit's self-weight): the simulation's g
   if (j.contains("material") && j["material"].is_object()) {
     const double g = r.num(j["material"], "gravity", "/material", -s.world.gravity.z(), 0.0, 1e3, true);
@@ -118,7 +131,7 @@ AssemblyScene parse_assembly_scene(const std::string& text, const std::string& p
     if (sc.kind == "arch") {
       r.known(q, A, {"blocks", "radius", "thickness", "depth", "extrados_samples"});
       ArchParams p;
-      p.blocks = r.integer(q, "blocks", A, p.blocks, 2, 10000);
+      p.blocks = r.integer(q, "blocks", A, p.blocks, 2, kMaxBlocks);
       p.radius = r.num(q, "radius", A, p.radius, 0.0, 1e4, true);
       p.thickness = r.num(q, "thickness", A, p.thickness, 0.0, 1e4, true);
       p.depth = r.num(q, "depth", A, p.depth, 0.0, 1e4, true);
@@ -128,8 +141,11 @@ AssemblyScene parse_assembly_scene(const std::string& text, const std::string& p
     } else if (sc.kind == "barrel") {
       r.known(q, A, {"blocks", "rings", "radius", "thickness", "ring_depth"});
       BarrelParams p;
-      p.blocks = r.integer(q, "blocks", A, p.blocks, 2, 10000);
-      p.rings = r.integer(q, "rings", A, p.rings, 1, 10000);
+      p.blocks = r.integer(q, "blocks", A, p.blocks, 2, kMaxBlocks);
+      p.rings = r.integer(q, "rings", A, p.rings, 1, kMaxBlocks);
+      if (static_cast<long long>(p.blocks) * p.rings > kMaxBlocks)
+        r.fail(A + "/rings", "blocks × rings = " + std::to_string(static_cast<long long>(p.blocks) * p.rings) + " (at most " +
+                                 std::to_string(kMaxBlocks) + " blocks)");
       p.radius = r.num(q, "radius", A, p.radius, 0.0, 1e4, true);
       p.thickness = r.num(q, "thickness", A, p.thickness, 0.0, 1e4, true);
       p.ring_depth = r.num(q, "ring_depth", A, p.ring_depth, 0.0, 1e4, true);
@@ -146,7 +162,7 @@ AssemblyScene parse_assembly_scene(const std::string& text, const std::string& p
     } else if (sc.kind == "stack") {
       r.known(q, A, {"blocks", "length", "height", "depth", "overhang_fraction"});
       StackParams p;
-      p.blocks = r.integer(q, "blocks", A, p.blocks, 1, 10000);
+      p.blocks = r.integer(q, "blocks", A, p.blocks, 1, kMaxBlocks);
       p.length = r.num(q, "length", A, p.length, 0.0, 1e4, true);
       p.height = r.num(q, "height", A, p.height, 0.0, 1e4, true);
       p.depth = r.num(q, "depth", A, p.depth, 0.0, 1e4, true);

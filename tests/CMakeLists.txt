@@ -31,7 +31,7 @@ target_link_libraries(sim_tests PRIVATE masonry::sim masonry::generator TinyGLTF
 masonry_set_warnings(sim_tests)
 gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(cli_tests cli/cli_test.cpp cli/bad_input_test.cpp)
+add_executable(cli_tests cli/cli_test.cpp cli/bad_input_test.cpp cli/robustness_test.cpp)
 target_include_directories(cli_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(cli_tests PRIVATE ${MASONRY_TEST_DEFS} MASONRY_BINARY="$<TARGET_FILE:masonry>")
 target_link_libraries(cli_tests PRIVATE masonry::pipeline nlohmann_json::nlohmann_json stb GTest::gtest_main)

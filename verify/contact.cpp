@@ -315,10 +315,18 @@ class Solver {
     return y;
   }
 
+  // Blocks by decreasing motion. A motion that is not finite (a step that blew up) counts as the
+  // largest: the sort needs a strict weak order, which NaN breaks (it crashed std::stable_sort).
   std::vector<int> most_moving(const Eigen::VectorXd& x, size_t count) const {
+    if (x.size() < 6 * m_.nb) return {};
+    std::vector<double> key(size_t(m_.nb));
+    for (int i = 0; i < m_.nb; ++i) {
+      const double d = block_motion(x, i);
+      key[size_t(i)] = std::isfinite(d) ? d : INFINITY;
+    }
     std::vector<int> id(size_t(m_.nb));
     std::iota(id.begin(), id.end(), 0);
-    std::stable_sort(id.begin(), id.end(), [&](int p, int q) { return block_motion(x, p) > block_motion(x, q); });
+    std::stable_sort(id.begin(), id.end(), [&](int p, int q) { return key[size_t(p)] > key[size_t(q)]; });
     id.resize(std::min(count, id.size()));
     return id;
   }

@@ -10,11 +10,10 @@
 #include <string>
 #include <vector>
 
+#include "generator/core/limits.h"
+
 namespace masonry {
 
-/// Deepest nesting of objects and arrays accepted in any JSON input (scenes, form-diagram files,
-/// --set values). Scene files need 6; deeper input is refused before it can exhaust the stack.
-inline constexpr int kMaxJsonDepth = 64;
 
 /// Parses JSON text with the depth limit. \throws InvalidInput "<where>: <problem>" for
 /// malformed JSON, numbers out of the double range, or nesting deeper than kMaxJsonDepth.

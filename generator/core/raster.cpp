@@ -1,9 +1,14 @@
 #include "generator/core/raster.h"
 
+#include <stb/stb_image.h>
 #include <stb/stb_image_write.h>
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <string>
+
+#include "generator/core/errors.h"
 
 namespace masonry::raster {
 
@@ -64,6 +69,28 @@ std::string encode_png(const Image& img) {
       [](void* ctx, void* data, int size) { static_cast<std::string*>(ctx)->append(static_cast<const char*>(data), size_t(size)); },
       &png, img.width, img.height, 3, img.rgb.data(), img.width * 3);
   return png;
+}
+
+GreyImage decode_grey_image(const std::string& bytes, double max_pixels) {
+  if (bytes.size() > static_cast<size_t>(std::numeric_limits<int>::max())) throw InvalidInput("is larger than 2 GiB");
+  const auto* data = reinterpret_cast<const unsigned char*>(bytes.data());
+  const int n = static_cast<int>(bytes.size());
+  int w = 0, h = 0, ch = 0;
+  if (!stbi_info_from_memory(data, n, &w, &h, &ch))
+    throw InvalidInput(std::string("cannot be decoded: ") + stbi_failure_reason());
+  if (double(w) * double(h) > max_pixels)
+    throw InvalidInput("has " + std::to_string(w) + " x " + std::to_string(h) + " pixels (at most " +
+                       std::to_string(static_cast<long long>(max_pixels)) + ")");
+  if (w < 2 || h < 2) throw InvalidInput("must be at least 2 x 2 pixels (it has " + std::to_string(w) + " x " + std::to_string(h) + ")");
+  unsigned short* px = stbi_load_16_from_memory(data, n, &w, &h, &ch, 1);
+  if (!px) throw InvalidInput(std::string("cannot be decoded: ") + stbi_failure_reason());
+  GreyImage img;
+  img.width = w;
+  img.height = h;
+  img.pixels.resize(static_cast<size_t>(w) * static_cast<size_t>(h));
+  for (size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = px[i] / 65535.0;
+  stbi_image_free(px);
+  return img;
 }
 
 }  // namespace masonry::raster

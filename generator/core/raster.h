@@ -1,6 +1,7 @@
 #pragma once
 // The one software rasteriser (pictures that a person looks at: render.png of the blocks, the
-// frames of a recorded collapse): flat-shaded triangles, z-buffered, PNG-encoded.
+// frames of a recorded collapse): flat-shaded triangles, z-buffered, PNG-encoded; and the one
+// image decoder (heightmap targets).
 #include <Eigen/Core>
 #include <string>
 #include <vector>
@@ -27,5 +28,17 @@ void draw_line(Image& img, const Eigen::Vector3d& a, const Eigen::Vector3d& b, c
 
 /// PNG bytes of the image (stb_image_write).
 std::string encode_png(const Image& img);
+
+/// A grey image decoded from a file's bytes: row-major, row 0 at the top, values in [0, 1]
+/// (16 bits where the file has them).
+struct GreyImage {
+  int width = 0, height = 0;
+  std::vector<double> pixels;
+};
+/// Decodes PNG, JPEG, BMP, TGA, PGM... (stb_image) to grey. The size is read from the header and
+/// checked (at most `max_pixels`, at least 2 x 2) before anything is decoded: a small compressed
+/// file can hold a huge image. \throws InvalidInput with the reason ("has W x H pixels (at most
+/// N)", "must be at least 2 x 2 pixels", "cannot be decoded: <stb reason>").
+GreyImage decode_grey_image(const std::string& bytes, double max_pixels);
 
 }  // namespace masonry::raster

@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "generator/core/errors.h"
+#include "generator/core/input_file.h"
 #include "generator/core/svg.h"
 
 namespace masonry::gen {
@@ -162,6 +163,13 @@ constexpr const char* kMarker = ".masonry-output";
 void AtomicOutputDir::check(const std::filesystem::path& dir, const std::vector<std::filesystem::path>& inputs) {
   namespace fs = std::filesystem;
   if (dir.empty()) throw InvalidInput("--out: empty path");
+  const std::string shown = shown_path(dir.string());
+  // room for the files inside (plates/plate_01.3mf) and the staging suffix (.partial-PID)
+  if (dir.string().size() > kMaxPathLength - 256)
+    throw InvalidInput("--out " + shown + ": path longer than " + std::to_string(kMaxPathLength - 256) + " characters");
+  for (const auto& part : dir)
+    if (part.string().size() > 230)
+      throw InvalidInput("--out " + shown + ": a folder name longer than 230 characters (the file system allows 255, the staging folder adds 25)");
   std::error_code ec;
   const fs::path out = fs::weakly_canonical(fs::absolute(dir, ec), ec);
   if (fs::exists(out) && !fs::is_directory(out))
@@ -177,6 +185,18 @@ void AtomicOutputDir::check(const std::filesystem::path& dir, const std::vector<
       throw InvalidInput("--out " + dir.string() + ": contains the input " + in.string() +
                          ", which the new output would replace: choose another folder");
   }
+  // Can the folder be made? Try it now (and undo it) rather than after minutes of work.
+  fs::path existing = out.parent_path();
+  while (!existing.empty() && !fs::exists(existing, ec) && existing != existing.root_path()) existing = existing.parent_path();
+  if (!fs::is_directory(existing, ec))
+    throw IoError("--out " + shown + ": " + existing.string() + " is not a folder");
+  const fs::path probe = out.parent_path() / (".masonry-probe-" + std::to_string(::getpid()));
+  if (!fs::create_directories(probe, ec) || ec) {
+    const std::string why = ec.message();
+    for (fs::path p = probe; !p.empty() && p != existing && p != p.root_path(); p = p.parent_path()) fs::remove(p, ec);
+    throw IoError("--out " + shown + ": cannot create a folder in " + existing.string() + " (" + why + ")");
+  }
+  for (fs::path p = probe; !p.empty() && p != existing && p != p.root_path(); p = p.parent_path()) fs::remove(p, ec);
 }
 
 AtomicOutputDir::AtomicOutputDir(std::filesystem::path dir) : dir_(std::move(dir)) {

@@ -1,6 +1,5 @@
 #include "generator/io/scene.h"
 
-#include <stb/stb_image.h>
 
 #include <cmath>
 #include <filesystem>
@@ -11,7 +10,10 @@
 #include <sstream>
 
 #include "generator/core/errors.h"
+#include "generator/core/input_file.h"
 #include "generator/core/json_reader.h"
+#include "generator/core/raster.h"
+#include "generator/tna/metrics.h"
 #include "generator/io/targets.h"
 
 namespace masonry::gen {
@@ -37,7 +39,7 @@ const JsonReader::Schema& schema() {
       {"/blocks", {"count", "size", "thickness", "print_scale", "domain_vertices", "planar_joints"}},
       {"/fit",
        {"max_angle_deg", "beta", "reciprocal_method", "reciprocal_max_iterations", "anderson_depth", "max_iterations",
-        "relative_tolerance", "patience", "move_form", "min_force_density_rel", "hausdorff_refine", "descent",
+        "relative_tolerance", "patience", "move_form", "min_force_density_rel", "hausdorff_refine", "hausdorff", "hausdorff_error", "descent",
         "lbfgs_memory", "rms_height_tolerance", "method", "plan_weight", "reach_tolerance", "max_load_passes", "cg_iterations", "stall_tolerance", "max_force_density_bound"}},
   };
   return s;
@@ -47,12 +49,13 @@ using Reader = JsonReader;
 
 // Documented input limits (scenes/README.md "Limits").
 constexpr double kMinLength = 1e-6, kMaxLength = 1e6;  ///< [m] sizes and heights of targets
-constexpr double kMaxHeightmapPixels = 16.0 * 1024 * 1024;  ///< decoded heightmap size
 constexpr double kMaxSelfWeight = 1e12;                     ///< [N/m²] density × g × thickness
 
 /// A form-diagram file must have vertices and faces whose indices exist, before anything indexes them.
 void check_form_file(const FormDiagram& f, const std::string& where) {
   if (f.vertices.rows() < 3 || f.faces.empty()) throw InvalidInput(where + ": no vertices or no faces");
+  if (f.vertices.rows() > kMaxFormVertices)
+    throw InvalidInput(where + ": " + std::to_string(f.vertices.rows()) + " vertices (at most " + std::to_string(kMaxFormVertices) + ")");
   if (!f.vertices.allFinite()) throw InvalidInput(where + ": non-finite vertex coordinates");
   for (size_t i = 0; i < f.faces.size(); ++i) {
     if (f.faces[i].size() < 3) throw InvalidInput(where + ": face " + std::to_string(i) + " has fewer than 3 vertices");
@@ -128,11 +131,7 @@ std::string apply_overrides(const std::string& text, const std::vector<std::stri
 }
 
 Scene load_scene(const std::string& path, const std::vector<std::string>& overrides) {
-  std::ifstream in(path);
-  if (!in) throw IoError(path + ": cannot open scene file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_scene(apply_overrides(ss.str(), overrides, path), path);
+  return parse_scene(apply_overrides(read_input_file(path, "scene file", kMaxJsonFileBytes), overrides, path), path);
 }
 
 namespace {
@@ -175,21 +174,15 @@ Domain read_target(const Json& j, const Reader& r, Scene& sc) {
         r.fail("/target/size/" + std::to_string(k), "must be in [" + std::to_string(kMinLength) + ", " + std::to_string(kMaxLength) + "] m");
     const double h = t.contains("height") ? r.number(t["height"], "/target/height") : 1.0;
     if (!(std::abs(h) <= kMaxLength)) r.fail("/target/height", "must be within ±" + std::to_string(kMaxLength) + " m");
-    int w = 0, hh = 0, ch = 0;
-    // check the image size before decoding it (a small compressed file can hold a huge image)
-    if (stbi_info(sc.target_source.c_str(), &w, &hh, &ch) && double(w) * double(hh) > kMaxHeightmapPixels)
-      r.fail("/target/heightmap", "image '" + sc.target_source + "' has " + std::to_string(w) + " x " + std::to_string(hh) +
-                                      " pixels (at most " + std::to_string(int(kMaxHeightmapPixels)) + ")");
-    if (w > 0 && hh > 0 && (w < 2 || hh < 2))
-      r.fail("/target/heightmap", "image '" + sc.target_source + "' must be at least 2 x 2 pixels");
-    unsigned short* px = stbi_load_16(sc.target_source.c_str(), &w, &hh, &ch, 1);
-    if (!px) {
-      if (!fs::exists(sc.target_source)) throw IoError(r.file() + ": /target/heightmap: cannot open '" + sc.target_source + "'");
-      r.fail("/target/heightmap", "cannot decode image '" + sc.target_source + "': " + stbi_failure_reason());
+    const std::string bytes = read_input_file(sc.target_source, "image", kMaxBinaryFileBytes, r.file() + ": /target/heightmap");
+    raster::GreyImage img;
+    try {
+      img = raster::decode_grey_image(bytes, kMaxHeightmapPixels);
+    } catch (const InvalidInput& e) {
+      r.fail("/target/heightmap", "image '" + sc.target_source + "' " + e.what());
     }
-    std::vector<double> pixels(static_cast<size_t>(w) * hh);
-    for (size_t i = 0; i < pixels.size(); ++i) pixels[i] = px[i] / 65535.0;
-    stbi_image_free(px);
+    const int w = img.width, hh = img.height;
+    std::vector<double> pixels = std::move(img.pixels);
     try {
       sc.target = make_image_field(std::move(pixels), w, hh, size.x(), size.y(), h);
     } catch (const InvalidInput& e) {
@@ -286,9 +279,9 @@ FormGenerateOptions read_generate(const Json& g, const Reader& r) {
   const std::string w = "/form_diagram/generate";
   if (!g.is_object()) r.fail(w, "expected an object");
   FormGenerateOptions go;
-  if (g.contains("vertices")) go.target_vertices = r.integer(g["vertices"], w + "/vertices", 16, 200000);
+  if (g.contains("vertices")) go.target_vertices = r.integer(g["vertices"], w + "/vertices", 16, kMaxFormVertices);
   if (g.contains("tolerance")) go.remesh.tolerance = r.positive(g["tolerance"], w + "/tolerance");
-  if (g.contains("domain_vertices")) go.domain_vertices = r.integer(g["domain_vertices"], w + "/domain_vertices", 100, 5000000);
+  if (g.contains("domain_vertices")) go.domain_vertices = r.integer(g["domain_vertices"], w + "/domain_vertices", 100, kMaxDomainVertices);
   if (g.contains("heuristics")) {
     const Json& h = g["heuristics"];
     if (!h.is_object()) r.fail(w + "/heuristics", "expected an object");
@@ -323,6 +316,9 @@ void read_form_diagram(const Json& j, const Reader& r, Scene& sc) {
       GridSpec grid;
       grid.nx = r.integer(g, "nx", "/form_diagram/grid", grid.nx, 1, 2000);
       grid.ny = r.integer(g, "ny", "/form_diagram/grid", grid.ny, 1, 2000);
+      if (static_cast<long long>(grid.nx + 1) * (grid.ny + 1) > kMaxFormVertices)
+        r.fail("/form_diagram/grid", "(nx + 1)(ny + 1) = " + std::to_string(static_cast<long long>(grid.nx + 1) * (grid.ny + 1)) +
+                                         " vertices (at most " + std::to_string(kMaxFormVertices) + ")");
       if (g.contains("snap_tolerance")) grid.snap_tolerance = r.positive(g["snap_tolerance"], "/form_diagram/grid/snap_tolerance");
       sc.form = grid;
     } else if (f.contains("file")) {
@@ -345,11 +341,11 @@ void read_blocks(const Json& j, const Reader& r, Scene& sc) {
   if (j.contains("blocks")) {
     const Json& b = j["blocks"];
     if (!b.is_object()) r.fail("/blocks", "expected an object");
-    bo.count = r.integer(b, "count", "/blocks", bo.count, 2, 1000000);
+    bo.count = r.integer(b, "count", "/blocks", bo.count, 2, kMaxBlocks);
     if (b.contains("size")) bo.size = r.positive(b["size"], "/blocks/size");
     if (b.contains("thickness")) bo.thickness = r.positive(b["thickness"], "/blocks/thickness"), thickness_set = true;
     if (b.contains("print_scale")) sc.print_scale = r.positive(b["print_scale"], "/blocks/print_scale");
-    bo.domain_vertices = r.integer(b, "domain_vertices", "/blocks", bo.domain_vertices, 100, 5000000);
+    bo.domain_vertices = r.integer(b, "domain_vertices", "/blocks", bo.domain_vertices, 100, kMaxDomainVertices);
     bo.planar_joints = r.boolean(b, "planar_joints", "/blocks", bo.planar_joints);
   }
   if (!thickness_set) bo.thickness = sc.material.thickness_m;
@@ -411,9 +407,15 @@ void read_fit(const Json& j, const Reader& r, Scene& sc) {
   if (f.contains("max_force_density_bound"))
     fo.max_force_density_bound = r.positive(f["max_force_density_bound"], "/fit/max_force_density_bound");
   if (f.contains("stall_tolerance")) fo.stall_tolerance = r.positive(f["stall_tolerance"], "/fit/stall_tolerance");
-  if (f.contains("min_force_density_rel"))
+  if (f.contains("min_force_density_rel")) {
     fo.min_force_density_rel = r.positive(f["min_force_density_rel"], "/fit/min_force_density_rel");
-  if (f.contains("hausdorff_refine")) sc.hausdorff_refine = r.integer(f["hausdorff_refine"], "/fit/hausdorff_refine", 1, 64);
+    if (fo.min_force_density_rel >= 1)  // w >= rel × mean(w) leaves only equal w at 1 and nothing above
+      r.fail("/fit/min_force_density_rel", "must be below 1 (every force density w >= this × the mean w)");
+  }
+  if (f.contains("hausdorff_refine"))
+    sc.hausdorff_refine = r.integer(f["hausdorff_refine"], "/fit/hausdorff_refine", 1, kMaxHausdorffRefine);
+  sc.hausdorff = r.boolean(f, "hausdorff", P, sc.hausdorff);
+  sc.hausdorff_error = r.num(f, "hausdorff_error", P, sc.hausdorff_error, 1e-8, 0.1);
 }
 
 // A planar target (any tilt) cannot be a vault under vertical loads (plane_deviation): refused

@@ -56,7 +56,9 @@ struct Scene {
   TessellationOptions blocks;
   double print_scale = 1.0;             ///< blocks.print_scale
   BestFitOptions fit;                   ///< fit.* keys (rho from material, loads)
-  std::optional<int> hausdorff_refine;  ///< fit.hausdorff_refine (set: overrides the CLI default)
+  std::optional<int> hausdorff_refine;  ///< fit.hausdorff_refine: fixed target sampling (unset: adaptive)
+  double hausdorff_error = 1e-4;        ///< fit.hausdorff_error: bound of the Hausdorff estimate / diagonal
+  bool hausdorff = true;                ///< fit.hausdorff: false skips the Hausdorff distance
   std::vector<std::string> warnings;    ///< unknown keys and automatic fixes
 
   bool generates_form() const { return std::holds_alternative<FormGenerateOptions>(form); }

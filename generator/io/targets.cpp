@@ -4,13 +4,26 @@
 #include <assimp/scene.h>
 #include <muParser.h>
 
+#include <poll.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
 #include <assimp/Importer.hpp>
 #include <algorithm>
+#include <cerrno>
+#include <chrono>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <map>
+#include <vector>
 
 #include "generator/core/errors.h"
+#include "generator/core/input_file.h"
 
 namespace masonry::gen {
 namespace {
@@ -54,26 +67,169 @@ std::shared_ptr<HeightField> make_expression_field(const std::string& expression
   return std::make_shared<ExpressionField>(expression);
 }
 
-LoadedMesh load_mesh(const std::string& path, const std::string& where) {
-  if (!fs::exists(path)) throw IoError(where + ": cannot open mesh file '" + path + "'");
+namespace {
+
+// What assimp read: raw vertex coordinates and triangles (points and lines dropped), or its error.
+struct Imported {
+  std::string error;
+  std::vector<double> xyz;
+  std::vector<int> tri;
+};
+
+Imported import_in_process(const std::string& path) {
+  Imported r;
   Assimp::Importer importer;
-  const aiScene* sc = importer.ReadFile(path, aiProcess_ValidateDataStructure | aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);  // validate first: a truncated file must not reach the other steps
-  if (!sc || !sc->mRootNode || sc->mNumMeshes == 0)
-    throw InvalidInput(where + ": cannot read mesh '" + path + "': " + importer.GetErrorString());
-  LoadedMesh m;
-  std::vector<Eigen::Vector3d> v;
-  std::vector<Eigen::Vector3i> f;
+  // validate first: a truncated file must not reach the other steps
+  const aiScene* sc = importer.ReadFile(path, aiProcess_ValidateDataStructure | aiProcess_Triangulate | aiProcess_JoinIdenticalVertices);
+  if (!sc || !sc->mRootNode || sc->mNumMeshes == 0) {
+    r.error = importer.GetErrorString();
+    if (r.error.empty()) r.error = "no mesh in the file";
+    return r;
+  }
+  unsigned long long total = 0;
+  for (unsigned k = 0; k < sc->mNumMeshes; ++k) total += sc->mMeshes[k]->mNumVertices;
+  if (total > static_cast<unsigned long long>(kMaxMeshVertices)) {
+    r.error = "has " + std::to_string(total) + " vertices (at most " + std::to_string(kMaxMeshVertices) + ")";
+    return r;
+  }
   for (unsigned k = 0; k < sc->mNumMeshes; ++k) {
     const aiMesh* mesh = sc->mMeshes[k];
-    const int base = static_cast<int>(v.size());
+    const int base = static_cast<int>(r.xyz.size() / 3);
     for (unsigned i = 0; i < mesh->mNumVertices; ++i)
-      v.emplace_back(mesh->mVertices[i].x, mesh->mVertices[i].y, mesh->mVertices[i].z);
+      for (int c = 0; c < 3; ++c) r.xyz.push_back(mesh->mVertices[i][static_cast<unsigned>(c)]);
     for (unsigned i = 0; i < mesh->mNumFaces; ++i) {
       const aiFace& face = mesh->mFaces[i];
       if (face.mNumIndices != 3) continue;  // points and lines
-      f.emplace_back(base + static_cast<int>(face.mIndices[0]), base + static_cast<int>(face.mIndices[1]),
-                     base + static_cast<int>(face.mIndices[2]));
+      for (int c = 0; c < 3; ++c) r.tri.push_back(base + static_cast<int>(face.mIndices[c]));
     }
+  }
+  return r;
+}
+
+bool write_all(int fd, const void* data, size_t n) {
+  const char* p = static_cast<const char*>(data);
+  while (n > 0) {
+    const ssize_t w = ::write(fd, p, n);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) return false;
+    p += w, n -= size_t(w);
+  }
+  return true;
+}
+
+template <class T>
+bool write_vector(int fd, const std::vector<T>& v) {
+  const std::uint64_t n = v.size();
+  return write_all(fd, &n, sizeof n) && (n == 0 || write_all(fd, v.data(), n * sizeof(T)));
+}
+
+template <class T>
+bool read_vector(const std::string& bytes, size_t& at, std::vector<T>& v) {
+  std::uint64_t n = 0;
+  if (bytes.size() - at < sizeof n) return false;
+  std::memcpy(&n, bytes.data() + at, sizeof n);
+  at += sizeof n;
+  if (n > (bytes.size() - at) / sizeof(T)) return false;
+  v.resize(n);
+  if (n > 0) std::memcpy(v.data(), bytes.data() + at, n * sizeof(T));
+  at += n * sizeof(T);
+  return true;
+}
+
+/// Seconds the importer may take before it is stopped: 10 s plus 1 s per MB of file (assimp reads
+/// well over 1 MB/s; a malformed PLY header made it loop forever, found by tests/fuzz/fuzz_mesh).
+int import_timeout_s(const std::string& path) {
+  std::error_code ec;
+  const auto bytes = std::filesystem::file_size(path, ec);
+  return 10 + (ec ? 0 : static_cast<int>(bytes >> 20));
+}
+
+// assimp runs in a child process: a malformed file that crashes or hangs the importer (assimp
+// 5.2's binary PLY reader reads out of bounds on a corrupted header, found by tests/fuzz/fuzz_mesh)
+// becomes an input error instead of taking the process down. The child only imports and sends
+// the raw arrays through a pipe; every check and the welding run here.
+Imported import_isolated(const std::string& path, const std::string& where) {
+  int fd[2];
+  if (::pipe(fd) != 0) return import_in_process(path);
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fd[0]);
+    ::close(fd[1]);
+    return import_in_process(path);
+  }
+  if (pid == 0) {
+    ::close(fd[0]);
+    Imported r;
+    try {
+      r = import_in_process(path);
+    } catch (const std::exception& e) {
+      r.error = e.what();
+    } catch (...) {
+      r.error = "unknown error in the importer";
+    }
+    const std::vector<char> err(r.error.begin(), r.error.end());
+    const bool ok = write_vector(fd[1], err) && write_vector(fd[1], r.xyz) && write_vector(fd[1], r.tri);
+    ::close(fd[1]);
+    ::_exit(ok ? 0 : 1);  // no destructors, no atexit handlers of the parent's state
+  }
+  ::close(fd[1]);
+  std::string bytes;
+  const int timeout_s = import_timeout_s(path);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(timeout_s);
+  bool timed_out = false;
+  for (std::array<char, 65536> buf{};;) {
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now()).count();
+    if (left <= 0) {
+      timed_out = true;
+      break;
+    }
+    pollfd pfd{fd[0], POLLIN, 0};
+    const int ready = ::poll(&pfd, 1, static_cast<int>(std::min<long long>(left, 1000)));
+    if (ready < 0 && errno == EINTR) continue;
+    if (ready <= 0) continue;
+    const ssize_t n = ::read(fd[0], buf.data(), buf.size());
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    bytes.append(buf.data(), size_t(n));
+  }
+  ::close(fd[0]);
+  if (timed_out) ::kill(pid, SIGKILL);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  const std::string subject = where + ": mesh '" + path + "'";
+  if (timed_out)
+    throw InvalidInput(subject + ": the importer (assimp) did not finish within " + std::to_string(timeout_s) + " s (a malformed file?)");
+  if (WIFSIGNALED(status))
+    throw InvalidInput(subject + ": the importer (assimp) crashed on this file (" + strsignal(WTERMSIG(status)) +
+                       "): the file is malformed");
+  Imported r;
+  std::vector<char> err;
+  size_t at = 0;
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || !read_vector(bytes, at, err) || !read_vector(bytes, at, r.xyz) ||
+      !read_vector(bytes, at, r.tri))
+    throw InvalidInput(subject + ": the importer (assimp) ended without a result");
+  r.error.assign(err.begin(), err.end());
+  return r;
+}
+
+}  // namespace
+
+LoadedMesh load_mesh(const std::string& path, const std::string& where) {
+  check_input_file(path, "mesh file", kMaxBinaryFileBytes, where);
+  const Imported imp = import_isolated(path, where);
+  if (!imp.error.empty()) throw InvalidInput(where + ": cannot read mesh '" + path + "': " + imp.error);
+  LoadedMesh m;
+  std::vector<Eigen::Vector3d> v;
+  std::vector<Eigen::Vector3i> f;
+  for (size_t i = 0; i + 2 < imp.xyz.size(); i += 3) v.emplace_back(imp.xyz[i], imp.xyz[i + 1], imp.xyz[i + 2]);
+  for (size_t i = 0; i + 2 < imp.tri.size(); i += 3) {
+    const Eigen::Vector3i t(imp.tri[i], imp.tri[i + 1], imp.tri[i + 2]);
+    if (t.minCoeff() < 0 || t.maxCoeff() >= static_cast<int>(v.size()))
+      throw InvalidInput(where + ": mesh '" + path + "': a face refers to vertex " + std::to_string(t.maxCoeff()) + " of " +
+                         std::to_string(v.size()));
+    f.push_back(t);
   }
   // Weld vertices closer than 1e-7 of the bounding-box diagonal (duplicated vertices across
   // meshes or seams, triangle soups, jittered exports): grid hash with that cell size.

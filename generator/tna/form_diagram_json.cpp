@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "generator/core/errors.h"
+#include "generator/core/input_file.h"
 #include "generator/core/json_reader.h"
 #include "generator/tna/form_diagram.h"
 
@@ -26,11 +27,7 @@ T get_field(const Json& j, const std::string& key, const std::string& where) {
 }  // namespace
 
 FormDiagram read_form_diagram_json(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw IoError(path + ": cannot open form diagram file");
-  std::stringstream text;
-  text << in.rdbuf();
-  const Json j = parse_json(text.str(), path);  // the one reader's parser: depth limit, number range
+  const Json j = parse_json(read_input_file(path, "form diagram file", kMaxJsonFileBytes), path);  // the one reader's parser: depth limit, number range
   if (!j.is_object()) throw InvalidInput(path + ": form diagram must be a JSON object");
   const auto verts = get_field<std::vector<std::vector<double>>>(j, "vertices", path);
   const auto faces = get_field<std::vector<std::vector<int>>>(j, "faces", path);

@@ -1,4 +1,6 @@
 // The only CGAL translation unit of the fit stage (compiles slowly; keep it small).
+#include <algorithm>
+#include <cmath>
 #include <limits>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Polygon_mesh_processing/distance.h>
@@ -12,6 +14,8 @@ namespace masonry::gen {
 namespace {
 
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
+// Share of the error bound given to CGAL's estimate; the rest bounds the sampling of the target.
+constexpr double kCgalShare = 0.5;
 using Mesh = CGAL::Surface_mesh<K::Point_3>;
 namespace PMP = CGAL::Polygon_mesh_processing;
 
@@ -39,21 +43,38 @@ HausdorffResult hausdorff_to_target(const Eigen::MatrixX2d& V, const Eigen::Vect
   std::vector<std::array<int, 3>> st;
   for (Eigen::Index t = 0; t < T.rows(); ++t) st.push_back({T(t, 0), T(t, 1), T(t, 2)});
   const Mesh S = make_mesh(sp, st);
-  // Target: each triangle subdivided refine^2 times, lifted to H (triangle soup per face).
-  const int k = std::max(1, refine);
+  double diag = 0.0;
+  {
+    const auto bb = CGAL::bbox_3(sp.begin(), sp.end());
+    diag = std::sqrt(std::pow(bb.xmax() - bb.xmin(), 2) + std::pow(bb.ymax() - bb.ymin(), 2) +
+                     std::pow(bb.zmax() - bb.zmin(), 2));
+  }
+  const double bound = std::max(rel_error * diag, 1e-300);
+  auto height = [&](const Eigen::Vector2d& q) {
+    const double h = target.height(q.x(), q.y());
+    if (!std::isfinite(h))
+      throw InvalidInput("/target: height is not finite at (" + std::to_string(q.x()) + ", " + std::to_string(q.y()) + ")");
+    return h;
+  };
+  // Target: each triangle subdivided k^2 times, lifted to H (triangle soup per face).
   std::vector<K::Point_3> hp;
   std::vector<std::array<int, 3>> ht;
   for (Eigen::Index t = 0; t < T.rows(); ++t) {
     const Eigen::Vector2d a = V.row(T(t, 0)), b = V.row(T(t, 1)), c = V.row(T(t, 2));
+    // the interpolation error of one linear piece, at its edge midpoints and centroid
+    const double ha = height(a), hb = height(b), hc = height(c);
+    const double e = std::max({std::abs(height((a + b) / 2) - (ha + hb) / 2), std::abs(height((b + c) / 2) - (hb + hc) / 2),
+                               std::abs(height((c + a) / 2) - (hc + ha) / 2), std::abs(height((a + b + c) / 3) - (ha + hb + hc) / 3)});
+    const int k = refine > 0 ? std::min(refine, kMaxHausdorffRefine)
+                             : std::clamp(static_cast<int>(std::ceil(std::sqrt(2.0 * e / ((1 - kCgalShare) * bound)))), 1, kMaxHausdorffRefine);
+    r.sampling_error = std::max(r.sampling_error, 2.0 * e / (double(k) * k));
+    r.max_refine = std::max(r.max_refine, k);
     const int base = static_cast<int>(hp.size());
     auto id = [&](int i, int j) { return base + i * (k + 1) - i * (i - 1) / 2 + j; };
     for (int i = 0; i <= k; ++i)
       for (int j = 0; j <= k - i; ++j) {
         const Eigen::Vector2d q = a + (b - a) * (double(i) / k) + (c - a) * (double(j) / k);
-        const double h = target.height(q.x(), q.y());
-        if (!std::isfinite(h))
-          throw InvalidInput("/target: height is not finite at (" + std::to_string(q.x()) + ", " + std::to_string(q.y()) + ")");
-        hp.emplace_back(q.x(), q.y(), h);
+        hp.emplace_back(q.x(), q.y(), height(q));
       }
     for (int i = 0; i < k; ++i)
       for (int j = 0; j < k - i; ++j) {
@@ -61,14 +82,9 @@ HausdorffResult hausdorff_to_target(const Eigen::MatrixX2d& V, const Eigen::Vect
         if (j + 1 <= k - i - 1) ht.push_back({id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)});
       }
   }
+  r.target_triangles = static_cast<long long>(ht.size());
   const Mesh H = make_mesh(hp, ht);
-  double diag = 0.0;
-  {
-    const auto bb = CGAL::bbox_3(sp.begin(), sp.end());
-    diag = std::sqrt(std::pow(bb.xmax() - bb.xmin(), 2) + std::pow(bb.ymax() - bb.ymin(), 2) +
-                     std::pow(bb.zmax() - bb.zmin(), 2));
-  }
-  r.error_bound = std::max(rel_error * diag, 1e-300);
+  r.error_bound = refine <= 0 ? kCgalShare * bound : bound;
   r.s_to_h = PMP::bounded_error_Hausdorff_distance<CGAL::Sequential_tag>(S, H, r.error_bound);
   r.h_to_s = PMP::bounded_error_Hausdorff_distance<CGAL::Sequential_tag>(H, S, r.error_bound);
   r.distance = std::max(r.s_to_h, r.h_to_s);

@@ -13,27 +13,16 @@
 #include <iterator>
 #include <string>
 
+#include "cli/cli_util.h"
 #include "generator/core/errors.h"
 
 namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int code = -1;
-  std::string output;
-};
-
-Result run(const std::string& args) {
-  Result r;
-  const std::string cmd = std::string(MASONRY_BINARY) + " " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  std::array<char, 4096> buf{};
-  while (p && fgets(buf.data(), int(buf.size()), p)) r.output += buf.data();
-  const int status = p ? pclose(p) : -1;
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
-  return r;
-}
+using masonry::test::nonfinite_token;
+using masonry::test::Result;
+Result run(const std::string& args) { return masonry::test::run_cli(args); }
 
 std::string data(const std::string& name) { return std::string(MASONRY_TEST_DATA_DIR) + "/bad-input/" + name; }
 
@@ -76,10 +65,15 @@ INSTANTIATE_TEST_SUITE_P(
         Repro{"huge_target", "fit {D}huge_target.json", masonry::kExitInvalidInput, "/target: height"},
         Repro{"heightmap_1x1", "fit {D}heightmap_1x1.json", masonry::kExitInvalidInput, "at least 2 x 2 pixels"},
         Repro{"ply_truncated", "fit {D}ply_truncated.json", masonry::kExitInvalidInput, "/target/mesh"},
+        // found by tests/fuzz/fuzz_mesh: assimp 5.2's binary PLY reader reads out of bounds (SIGSEGV)
+        Repro{"ply_binary_crash", "fit {D}ply_binary_crash.json", masonry::kExitInvalidInput, "the importer (assimp) crashed"},
+        // found by tests/fuzz/fuzz_mesh: a corrupted PLY header makes assimp 5.2 loop forever (stopped after 10 s)
+        Repro{"ply_importer_loop", "fit {D}ply_importer_loop.json", masonry::kExitInvalidInput, "did not finish within 10 s"},
         Repro{"number_overflow", "fit {D}number_overflow.json", masonry::kExitInvalidInput, "number overflow"},
         Repro{"set_number_overflow", "fit {D}paraboloid_small.json --set form_diagram.grid.nx=1e400", masonry::kExitInvalidInput,
               "--set form_diagram.grid.nx"},
         Repro{"set_invalid_utf8", "fit {D}paraboloid_small.json --set name=$(printf '\\377')", masonry::kExitInvalidInput, "UTF-8"},
+        Repro{"min_force_huge", "fit {D}min_force_huge.json", masonry::kExitInvalidInput, "/fit/min_force_density_rel: must be below 1"},
         Repro{"density_overflow", "fit {D}density_overflow.json", masonry::kExitInvalidInput, "/material"},
         Repro{"heightmap_height_huge", "fit {D}heightmap_height_huge.json", masonry::kExitInvalidInput, "/target/height"},
         Repro{"heightmap_tiny_size", "fit {D}heightmap_tiny_size.json", masonry::kExitInvalidInput, "/target/size/0"},
@@ -105,22 +99,6 @@ struct Hard {
   std::string name, args, status;
 };
 
-// The first word "nan", "inf" or "infinity" (any case, any sign) standing alone in `text`, with
-// its surroundings; empty when there is none ("infeasible" is a word of its own).
-std::string nonfinite_token(const std::string& text) {
-  auto word = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
-  std::string low(text);
-  for (char& c : low) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  for (size_t i = 0; i < low.size(); ++i) {
-    if (i > 0 && word(low[i - 1])) continue;
-    for (const char* tok : {"infinity", "inf", "nan"}) {
-      const size_t n = std::strlen(tok);
-      if (low.compare(i, n, tok) == 0 && (i + n == low.size() || !word(low[i + n])))
-        return text.substr(i >= 20 ? i - 20 : 0, n + 40);
-    }
-  }
-  return {};
-}
 void PrintTo(const Hard& c, std::ostream* os) { *os << c.name; }
 class Hard_ : public ::testing::TestWithParam<Hard> {};
 
@@ -150,9 +128,16 @@ TEST_P(Hard_, ResultWithFiniteOutputs) {
 
 INSTANTIATE_TEST_SUITE_P(
     Fuzz, Hard_,
-    ::testing::Values(Hard{"min_force_huge", "fit {D}min_force_huge.json", "not_reachable_in_compression"},
+    ::testing::Values(Hard{"min_force_near_one", "fit {D}min_force_near_one.json", "converged"},
                       Hard{"interior_wall_only", "fit {D}interior_wall_only.json", "not_reachable_in_compression"},
-                      Hard{"friction0_lp", "verify {D}friction0.json", "infeasible"}),
+                      Hard{"friction0_lp", "verify {D}friction0.json", "infeasible"},
+                      // the same paraboloid at 1e-6, 1e4 and 1e6 times the size (SIGSEGV, then diverged before)
+                      Hard{"paraboloid_scaled_1e_6", "fit {D}paraboloid_scaled_1e-6.json", "converged"},
+                      Hard{"paraboloid_scaled_1e4", "fit {D}paraboloid_scaled_1e4.json", "converged"},
+                      Hard{"paraboloid_scaled_1e6", "fit {D}paraboloid_scaled_1e6.json", "converged"},
+                      // 20 blocks: the contact model's motion held NaN and std::stable_sort crashed (SIGSEGV)
+                      Hard{"contact_nan_motion", "run {D}paraboloid_small.json --set blocks.count=20 --set simulation.settle=1 "
+                                                 "--set simulation.max_load_factor=0.2", "converged"}),
     [](const auto& param_info) { return param_info.param.name; });
 
 // Deep JSON (generated: 100,000 levels) used to exhaust the stack in the parser's recursive

@@ -69,10 +69,10 @@ TEST(HardCases, NearlyFlatVaultForcesGrowAsOneOverTheRise) {
   }
 }
 
-// Tiny and huge coordinates: the same vault at 1e-3 and 1e3 times the size. Relative figures
-// (Err, height error over the diagonal, angle) do not change; force densities scale as s
-// (loads ∝ s², lengths ∝ s).
-TEST(HardCases, ScaleInvarianceFrom1eMinus3To1e3) {
+// Tiny and huge coordinates: the same vault at 1e-6 … 1e6 times the size (a micrometre model, a
+// vault given in millimetres, a 1,000 km one). Relative figures (Err, height error over the
+// diagonal, angle) do not change; force densities scale as s (loads ∝ s², lengths ∝ s).
+TEST(HardCases, ScaleInvarianceFrom1eMinus6To1e6) {
   BestFitOptions o;
   o.max_iterations = 200;
   struct R {
@@ -90,7 +90,7 @@ TEST(HardCases, ScaleInvarianceFrom1eMinus3To1e3) {
              (f.net.z - H->heights(f.net.form)).cwiseAbs().maxCoeff() / diag, f.net.w.mean(), f.net.status};
   };
   const R one = run(1.0);
-  for (double s : {1e-3, 1e3}) {
+  for (double s : {1e-6, 1e-3, 1e3, 1e6}) {
     const R r = run(s);
     EXPECT_EQ(r.status, one.status) << s << ": " << to_string(r.status) << " vs " << to_string(one.status);
     EXPECT_LT(r.err, 1e-9) << s;

@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# Fuzzes the input readers with libFuzzer (issue "Hostile and careless input"):
+#   scripts/fuzz.sh [SECONDS] [TARGET...]
+# builds tests/fuzz in build-fuzz/ (clang, ASan + UBSan + coverage on every library), then runs
+# each target (default: all five) for SECONDS (default 60) on its seed corpus: the committed
+# entries of tests/fuzz/corpus/<target>/ (seeds and every crash found so far: they replay first)
+# plus the matching files of scenes/ and tests/data/. Fails on any crash, leak, timeout (20 s per
+# input), out-of-memory (3 GB) or non-input-error exception; the reproducer is left in
+# build-fuzz/findings/<target>/ (copy it into tests/fuzz/corpus/<target>/ once fixed).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+seconds="${1:-60}"
+shift || true
+targets=("$@")
+[ ${#targets[@]} -gt 0 ] || targets=(fuzz_scene fuzz_form_file fuzz_mesh fuzz_heightmap fuzz_assembly)
+bash scripts/setup.sh
+if [ ! -f build-fuzz/build.ninja ]; then
+  cmake -S . -B build-fuzz -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+        -DMASONRY_FUZZ=ON -DMASONRY_BUILD_TESTS=OFF -DMASONRY_BUILD_BENCHMARKS=OFF > /dev/null
+fi
+cmake --build build-fuzz -j 2 --target fuzzers
+
+seeds() {  # the read-only seed folders and files of one target
+  case "$1" in
+    fuzz_scene) ls scenes/*.json tests/data/scenes/*.json tests/data/bad-input/*.json tests/data/bad/*.json 2>/dev/null | grep -v '\.form\.json$' ;;
+    fuzz_form_file) ls tests/data/peer-cases/*.json tests/data/bad-input/*.form.json tests/data/bad/*_form.json 2>/dev/null | grep -v session ;;
+    fuzz_mesh) ;;  # format byte + file: only the committed corpus
+    fuzz_heightmap) ls tests/data/bad-input/*.png ;;
+    fuzz_assembly) grep -l '"assembly"' scenes/*.json tests/data/bad-input/*.json 2>/dev/null ;;
+  esac
+}
+
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:symbolize=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+export LSAN_OPTIONS="suppressions=$PWD/tests/fuzz/lsan.supp:print_suppressions=0"
+failed=0
+summary=()
+for t in "${targets[@]}"; do
+  work="build-fuzz/corpus/$t" findings="build-fuzz/findings/$t" seed="build-fuzz/seeds/$t"
+  mkdir -p "$work" "$findings" "$seed" "tests/fuzz/corpus/$t"
+  rm -f "$seed"/*
+  while read -r f; do [ -n "$f" ] && cp "$f" "$seed/$(echo "$f" | tr / _)"; done < <(seeds "$t")
+  echo "== $t: ${seconds} s ($(ls "tests/fuzz/corpus/$t" | wc -l) committed + $(ls "$seed" | wc -l) seed inputs) ==" >&2
+  log="build-fuzz/$t.log"
+  set +e
+  "build-fuzz/tests/fuzz/$t" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=3000 -max_len=65536 \
+      -dict=tests/fuzz/json.dict -artifact_prefix="$findings/" -print_final_stats=1 \
+      "$work" "tests/fuzz/corpus/$t" "$seed" > "$log" 2>&1
+  rc=$?
+  set -e
+  runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)
+  cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*' || echo 0)
+  if [ $rc -ne 0 ]; then
+    failed=1
+    summary+=("$t: FAILED (exit $rc) after ${runs:-0} runs; reproducer: $(ls -t "$findings" | head -1)")
+    grep -E "ERROR|SUMMARY|fuzz: not an input error|runtime error|==[0-9]+==" "$log" | head -20 >&2 || true
+  else
+    summary+=("$t: ${runs:-0} runs, coverage ${cov:-0} edges, 0 crashes")
+  fi
+done
+echo "== fuzzing summary (${seconds} s per target) ==" >&2
+printf '%s\n' "${summary[@]}" >&2
+exit $failed
