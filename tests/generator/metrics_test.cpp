@@ -254,10 +254,41 @@ TEST(Metrics, HausdorffOfSEqualToHIsZero) {
   const PlaneField H(0.3, 0.2, 1.0);  // planar: S (piecewise linear) is H exactly
   const Eigen::VectorXd z = P.lift(H, 0.0);
   const HausdorffResult r = hausdorff_to_target(P.form.vertices, z, P.T, H);
-  EXPECT_NEAR(r.error_bound, 1e-4 * bounding_box_diagonal(P.form.vertices, z), 1e-15);
+  // half the default bound (1e-4 of the diagonal) for CGAL, the rest for the sampling, which is
+  // exact on a plane: one piece per triangle
+  EXPECT_NEAR(r.error_bound, 0.5e-4 * bounding_box_diagonal(P.form.vertices, z), 1e-15);
+  EXPECT_NEAR(r.sampling_error, 0.0, 1e-15);
+  EXPECT_EQ(r.max_refine, 1);
+  EXPECT_EQ(r.target_triangles, P.T.rows());
   EXPECT_LE(r.distance, r.error_bound + 1e-12);
   EXPECT_GE(r.distance, 0.0);
   EXPECT_EQ(r.distance, std::max(r.s_to_h, r.h_to_s));
+}
+
+// S interpolates H = 0.2 (x² + y²) at the vertices of the grid of 0.25 cells (two right triangles
+// per cell). The vertical misfit of a linear interpolant of a quadratic with Hessian 0.4 I is
+// 0.2 (R² - |p - c|²) on a triangle with circumcentre c and radius R: its maximum is 0.2 R², at the
+// hypotenuse midpoint, R = 0.25 √2 / 2, so 0.00625. For height fields over one plan region the
+// vertical gap bounds the distance from above, and times the cosine of the steepest slope
+// (|∇H| ≤ 0.4 √2) from below. The adaptive sampling lands inside that bracket, agrees with a fixed
+// 64-fold sampling within both estimates' bounds, keeps its total bound, and uses far fewer target
+// triangles than the fixed sampling.
+TEST(Metrics, HausdorffAdaptiveSamplingMeetsTheAnalyticBracket) {
+  const Patch P;
+  const auto H = make_expression_field("0.2*(x^2 + y^2)");
+  const Eigen::VectorXd z = P.lift(*H, 0.0);
+  const double diag = bounding_box_diagonal(P.form.vertices, z);
+  const HausdorffResult a = hausdorff_to_target(P.form.vertices, z, P.T, *H);
+  const HausdorffResult f = hausdorff_to_target(P.form.vertices, z, P.T, *H, 64, 1e-5);
+  const double vertical = 0.2 * 0.03125;  // 0.2 R², R² = (0.25 √2 / 2)²
+  const double cos_slope = 1.0 / std::sqrt(1.0 + 0.32);
+  const double ba = a.error_bound + a.sampling_error, bf = f.error_bound + f.sampling_error;
+  EXPECT_LE(ba, 1e-4 * diag * (1 + 1e-12));
+  EXPECT_LE(a.distance, vertical + ba);
+  EXPECT_GE(a.distance, vertical * cos_slope - ba);
+  EXPECT_NEAR(a.distance, f.distance, ba + bf);
+  EXPECT_GT(a.max_refine, 1);
+  EXPECT_LT(a.target_triangles * 10, f.target_triangles);
 }
 
 TEST(Metrics, HausdorffOfAConstantOffsetIsTheOffset) {
