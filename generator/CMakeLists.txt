@@ -6,7 +6,9 @@ set(MASONRY_CGAL_SOURCES form/domain_mesh_cgal.cpp form/curvature_cgal.cpp form/
                          blocks/solid_check_cgal.cpp tna/hausdorff_cgal.cpp)
 # CGAL headers trip GCC 12's -Wmaybe-uninitialized at -O2 with sanitizers (Epic_converter.h:141,
 # a default-constructed Line_2 returned in a pair); not our code.
-set_source_files_properties(${MASONRY_CGAL_SOURCES} PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(${MASONRY_CGAL_SOURCES} PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized")
+endif()
 if(MASONRY_ENABLE_SANITIZERS)
   # CGAL's Arrangement_2 iterators downcast DCEL list nodes (Arrangement_2_iterators.h:293), which
   # UBSan's vptr check reports inside CGAL; the rest of UBSan stays on for that file.

@@ -272,6 +272,32 @@ int dynamic_load_block(const gen::Scene& sc, const BlocksStage& b, const sim::Si
 
 }  // namespace
 
+namespace {
+
+// Progress of a Bullet point-load run, once per simulated second: the stage, the simulated time
+// against the protocol's longest course (gravity ramp, formwork, settle, the load ramp to its cap,
+// aftermath), the rate (simulated seconds per wall second) and the remaining wall time that
+// course would take at that rate (an upper bound: a collapse ends the ramp early).
+std::function<void(double, double)> point_load_progress(const std::string& tag, const sim::SimSettings& s) {
+  const double release = s.gravity_ramp_s + s.formwork_lower_s + s.settle_s;
+  const double longest = release + s.max_load_factor / s.load_rate + s.aftermath_s;
+  const auto start = std::chrono::steady_clock::now();
+  return [tag, release, longest, start, rate = s.load_rate, ramp = s.gravity_ramp_s](double t, double d) {
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double speed = wall > 0 ? t / wall : 0.0;
+    char stage[64];
+    if (t <= ramp) std::snprintf(stage, sizeof stage, "gravity ramp");
+    else if (t <= release) std::snprintf(stage, sizeof stage, "settle");
+    else std::snprintf(stage, sizeof stage, "point load %.2f x weight", (t - release) * rate);
+    char line[256];
+    std::snprintf(line, sizeof line, "%s: simulated %.0f of <= %.0f s, %.2g s/s, ETA <= %.0f s, max displacement %.2g L", stage, t,
+                  longest, speed, speed > 0 ? std::max(0.0, longest - t) / speed : 0.0, d);
+    std::cerr << "[masonry " << tag << "] " << line << "\n";
+  };
+}
+
+}  // namespace
+
 GeneratedSimulation run_generated_simulation(const gen::Scene& sc, const BlocksStage& b, sim::SimulationSpec spec,
                                              const RunOptions& ro) {
   GeneratedSimulation g;
@@ -282,12 +308,7 @@ GeneratedSimulation run_generated_simulation(const gen::Scene& sc, const BlocksS
   ro.log("Bullet: " + std::to_string(ga.assembly.blocks.size()) + " dynamic blocks, " + std::to_string(ga.abutments) +
          " abutments, " + std::to_string(ga.fixed_springers) + " fixed springers, " + std::to_string(ga.compound_blocks) +
          " blocks as convex compounds, preset " + spec.settings.preset + ", friction " + fmt(spec.friction));
-  if (!ro.quiet) {
-    const std::string tag = ro.tag;
-    spec.settings.progress = [tag](double t, double d) {
-      std::cerr << "[masonry " << tag << "] simulated " << fmt(t) << " s, max displacement " << fmt(d) << " L\n";
-    };
-  }
+  if (!ro.quiet) spec.settings.progress = point_load_progress(ro.tag, spec.settings);
   try {
     g.startup_push_m = sim::startup_push(ga.assembly, spec.settings, 1);
     g.startup_push_50ms_m = sim::startup_push(ga.assembly, spec.settings,

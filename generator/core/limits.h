@@ -25,7 +25,7 @@ inline constexpr int kMaxFormVertices = 20000;
 /// Samples of the domain meshes behind form generation and the block pattern (`domain_vertices`).
 inline constexpr int kMaxDomainVertices = 200000;
 /// Blocks of a generated tessellation (`blocks.count`) and of a validation assembly.
-inline constexpr int kMaxBlocks = 5000;
+inline constexpr int kMaxBlocks = 2000;
 /// Time steps of one simulated protocol (ramp + settle + load or tilt + aftermath) / time step.
 inline constexpr double kMaxSimulationSteps = 2e6;
 /// Recorded frames of one simulation (sample rate × simulated time).

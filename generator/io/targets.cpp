@@ -6,6 +6,7 @@
 
 #include <poll.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -14,6 +15,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -152,6 +154,7 @@ Imported import_isolated(const std::string& path, const std::string& where) {
   int fd[2];
   if (::pipe(fd) != 0) return import_in_process(path);
   std::fflush(nullptr);
+  const pid_t parent = ::getpid();
   const pid_t pid = ::fork();
   if (pid < 0) {
     ::close(fd[0]);
@@ -160,6 +163,11 @@ Imported import_isolated(const std::string& path, const std::string& where) {
   }
   if (pid == 0) {
     ::close(fd[0]);
+    // die with the parent (a parent stopped while the importer loops must not leave it running),
+    // and crash plainly: the parent reports the signal (no sanitizer or fuzzer handler in here)
+    ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (::getppid() != parent) ::_exit(1);  // the parent was already gone
+    for (int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) std::signal(sig, SIG_DFL);
     Imported r;
     try {
       r = import_in_process(path);
