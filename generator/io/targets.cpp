@@ -149,7 +149,9 @@ int import_timeout_s(const std::string& path) {
 // assimp runs in a child process: a malformed file that crashes or hangs the importer (assimp
 // 5.2's binary PLY reader reads out of bounds on a corrupted header, found by tests/fuzz/fuzz_mesh)
 // becomes an input error instead of taking the process down. The child only imports and sends
-// the raw arrays through a pipe; every check and the welding run here.
+// the raw arrays through a pipe; every check and the welding run here. The CLI is single-threaded
+// when it reads targets; a caller that imports while other threads run relies on glibc's
+// fork-safe malloc in the child (no other locks are taken there).
 Imported import_isolated(const std::string& path, const std::string& where) {
   int fd[2];
   if (::pipe(fd) != 0) return import_in_process(path);

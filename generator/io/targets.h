@@ -13,8 +13,10 @@ namespace masonry::gen {
 std::shared_ptr<HeightField> make_expression_field(const std::string& expression);
 
 /// A triangle mesh read with assimp (any format it reads), polygons triangulated, coincident
-/// vertices welded (closer than 1e-7 of the bounding-box diagonal), degenerate triangles dropped. \throws IoError (missing file), InvalidInput
-/// (unreadable) naming `where`.
+/// vertices welded (closer than 1e-7 of the bounding-box diagonal), degenerate triangles dropped.
+/// assimp runs in a child process, stopped after 10 s + 1 s per MB: a file that crashes or hangs
+/// it is an input error. At most kMaxMeshVertices vertices. \throws IoError (missing file),
+/// InvalidInput (not a regular file, too large, unreadable, crashed or hung the importer) naming `where`.
 struct LoadedMesh {
   Eigen::MatrixX3d V;
   Eigen::MatrixX3i F;
