@@ -6,7 +6,10 @@ bash scripts/setup.sh
 if [ "${1:-}" = "--sanitize" ]; then
   dir=build-asan
   export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-  exclude=(-LE slow_client)  # the Teaser kit's slicing checks the slicer's view of the files: once is enough
+  # Once is enough for: the Teaser kit's slicing (the slicer's view of the files), and the full
+  # pipelines (blocks, verify, run) of the robustness test's valid scenes, which the Run/Verify
+  # tests already take through the sanitizers; every bad input and hostile path still runs here.
+  exclude=(-LE slow_client -E 'Robustness\.DocumentedOutcome/(blocks|verify|run)_(paraboloid_s|closed_ring|min_force_near_one)')
 else
   dir=build
   exclude=()
