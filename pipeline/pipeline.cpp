@@ -158,12 +158,12 @@ FitStage run_fit_once(gen::Scene scene, const FitOptions& fo, const RunOptions& 
   }
   f.time_metrics_s = seconds_since(t0);
   {
-    char line[200];
-    std::snprintf(line, sizeof line, "Err %.3g, max angle %.3g deg, d_H %s", f.max_relative_residual, f.max_angle_deg,
-                  f.hausdorff_skipped ? "skipped" : std::to_string(f.hausdorff.distance / f.diagonal).c_str());
+    char dh[96] = "skipped";
     if (!f.hausdorff_skipped)
-      std::snprintf(line, sizeof line, "Err %.3g, max angle %.3g deg, d_H %.3g (%lld target triangles, %.2f s)", f.max_relative_residual,
-                    f.max_angle_deg, f.hausdorff.distance / f.diagonal, f.hausdorff.target_triangles, f.time_metrics_s);
+      std::snprintf(dh, sizeof dh, "%.3g (%lld target triangles, %.2f s)", f.hausdorff.distance / f.diagonal,
+                    f.hausdorff.target_triangles, f.time_metrics_s);
+    char line[200];
+    std::snprintf(line, sizeof line, "Err %.3g, max angle %.3g deg, d_H %s", f.max_relative_residual, f.max_angle_deg, dh);
     ro.log(line);
   }
   f.scene = std::move(scene);

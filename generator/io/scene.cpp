@@ -181,10 +181,8 @@ Domain read_target(const Json& j, const Reader& r, Scene& sc) {
     } catch (const InvalidInput& e) {
       r.fail("/target/heightmap", "image '" + sc.target_source + "' " + e.what());
     }
-    const int w = img.width, hh = img.height;
-    std::vector<double> pixels = std::move(img.pixels);
     try {
-      sc.target = make_image_field(std::move(pixels), w, hh, size.x(), size.y(), h);
+      sc.target = make_image_field(std::move(img.pixels), img.width, img.height, size.x(), size.y(), h);
     } catch (const InvalidInput& e) {
       r.fail("/target", e.what());
     }

@@ -110,14 +110,12 @@ TEST_P(Hard_, ResultWithFiniteOutputs) {
   for (size_t at; (at = args.find("{D}")) != std::string::npos;) args.replace(at, 3, data(""));
   const Result r = run(args + " --out " + out.string() + " -q");
   ASSERT_EQ(r.code, 0) << r.output;
-  std::ifstream rep(out / "report.json");
-  const std::string report((std::istreambuf_iterator<char>(rep)), std::istreambuf_iterator<char>());
+  const std::string report = masonry::test::read_file((out / "report.json").string());
   EXPECT_NE(report.find("\"status\": \"" + c.status + "\""), std::string::npos) << report.substr(0, 400);
   int files = 0;
   for (const auto& e : fs::recursive_directory_iterator(out)) {
     if (!e.is_regular_file() || e.path().extension() == ".png" || e.path().extension() == ".glb") continue;
-    std::ifstream in(e.path());
-    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string text = masonry::test::read_file(e.path().string());
     const std::string bad = nonfinite_token(text);
     EXPECT_TRUE(bad.empty()) << e.path() << ": " << bad;
     ++files;

@@ -55,10 +55,7 @@ std::vector<Case> cases() {
   return out;
 }
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
+std::string read(const fs::path& p) { return masonry::test::read_file(p.string()); }
 
 // Keys of report.json that hold null when their stage did not run or the figure does not exist
 // (README "Exit codes": a fit report has no blocks, a verify no Bullet verdict, an infeasible LP
