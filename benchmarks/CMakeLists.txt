@@ -26,3 +26,7 @@ masonry_set_warnings(bench_table1)
 add_executable(bench_speed_error bench_speed_error.cpp)
 target_link_libraries(bench_speed_error PRIVATE masonry::pipeline nlohmann_json::nlohmann_json)
 masonry_set_warnings(bench_speed_error)
+
+add_executable(bench_lp bench_lp.cpp)
+target_link_libraries(bench_lp PRIVATE masonry::sim masonry::verify nlohmann_json::nlohmann_json)
+masonry_set_warnings(bench_lp)

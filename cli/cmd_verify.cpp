@@ -14,8 +14,16 @@ struct VerifyArgs {
   std::string scene, out, load = "none";
   std::vector<std::string> sets;
   int sides = 8;
+  std::string lp_solver = "interior-point";
   bool quiet = false, fail = false;
 };
+
+verify::RbeOptions lp_options(const VerifyArgs& a) {
+  verify::RbeOptions o;
+  o.pyramid_sides = a.sides;
+  o.solver = a.lp_solver == "simplex" ? verify::LpSolver::Simplex : verify::LpSolver::InteriorPoint;
+  return o;
+}
 
 // A target scene: the pipeline to blocks, then both static verdicts on the bodies `run` simulates.
 int run_verify_target(const VerifyArgs& a, const std::string& text) {
@@ -37,7 +45,7 @@ int run_verify_target(const VerifyArgs& a, const std::string& text) {
   gen::TessellationOptions to = fit.scene.blocks;
   to.form_spacing = pipeline::form_spacing(fit);
   const pipeline::BlocksStage b = pipeline::run_blocks(fit.scene, *pipeline::fitted_surface(fit), to, fit.scene.print_scale, spec, ro);
-  const pipeline::GeneratedStatic st = pipeline::run_generated_static(fit.scene, b, spec, ro);
+  const pipeline::GeneratedStatic st = pipeline::run_generated_static(fit.scene, b, spec, ro, lp_options(a));
   pipeline::Json r = pipeline::blocks_report(pipeline::fit_report(fit, "verify"), b);
   r["command"] = "verify";
   pipeline::add_static_summary(r, st);
@@ -71,11 +79,9 @@ int run_verify(const VerifyArgs& a) {
   } else if (a.load != "none") {
     throw InvalidInput("--load " + a.load + ": expected none, point[:BLOCK] or tilt");
   }
-  verify::RbeOptions o;
-  o.pyramid_sides = a.sides;
-  const pipeline::VerifyStage v = pipeline::run_verify(sc, pattern, block, o);
+  const pipeline::VerifyStage v = pipeline::run_verify(sc, pattern, block, lp_options(a));
   const auto& r = v.result;
-  ro.log(sc.kind + ": " + std::to_string(v.interfaces.size()) + " interfaces; LP " + r.status +
+  ro.log(sc.kind + ": " + std::to_string(v.interfaces.size()) + " interfaces; LP (" + r.solver + ") " + r.status +
          (pattern != verify::LoadPattern::None ? ", load factor " + std::to_string(r.load_factor) : "") + ", " +
          std::to_string(r.solve_s * 1e3) + " ms; contact " + v.contact.status +
          (v.contact.load_status != "not_run" ? ", load factor " + std::to_string(v.contact.load_factor) : "") + ", " +
@@ -96,6 +102,9 @@ CLI::App* add_verify_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--out", args->out, "Output folder (created; written atomically)")->required();
   cmd->add_option("--load", args->load, "none | point[:BLOCK] | tilt (max load factor λ)");
   cmd->add_option("--pyramid-sides", args->sides, "Sides of the inscribed friction pyramid")->check(CLI::Range(3, 256));
+  cmd->add_option("--lp-solver", args->lp_solver,
+                  "interior-point (default: CHOLMOD; CLP when it stalls) | simplex (CLP's dual simplex, the cross-check)")
+      ->check(CLI::IsMember({"interior-point", "simplex"}));
   cmd->add_option("--set", args->sets, "Override a scene key (repeatable)");
   cmd->add_flag("--fail-on-infeasible", args->fail, "Exit 7 when no equilibrium exists (target scenes: or the contact verdict collapses)");
   cmd->add_flag("--quiet,-q", args->quiet, "No progress on stderr");

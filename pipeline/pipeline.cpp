@@ -338,7 +338,7 @@ GeneratedSimulation run_generated_simulation(const gen::Scene& sc, const BlocksS
 constexpr int kStaticLoadSteps = 12;
 
 GeneratedStatic run_generated_static(const gen::Scene& sc, const BlocksStage& b, const sim::SimulationSpec& spec,
-                                     const RunOptions& ro) {
+                                     const RunOptions& ro, const verify::RbeOptions& lp) {
   const auto t0 = std::chrono::steady_clock::now();
   GeneratedStatic g;
   try {
@@ -361,10 +361,10 @@ GeneratedStatic run_generated_static(const gen::Scene& sc, const BlocksStage& b,
     ro.log("static verdicts: " + std::to_string(g.interfaces.size()) + " interfaces, " +
            std::to_string(g.assembly.assembly.blocks.size()) + " blocks");
     const auto& a = g.assembly.assembly;
-    g.lp = verify::solve_rbe(a, g.interfaces, verify::LoadPattern::None);
-    if (g.lp.feasible) g.lp_loaded = verify::solve_rbe(a, g.interfaces, verify::LoadPattern::PointLoad, load);
-    verify::RbeOptions up;
-    up.gravity_sign = -1;
+    verify::RbeOptions down = lp, up = lp;
+    down.gravity_sign = 1, up.gravity_sign = -1;
+    g.lp = verify::solve_rbe(a, g.interfaces, verify::LoadPattern::None, -1, down);
+    if (g.lp.feasible) g.lp_loaded = verify::solve_rbe(a, g.interfaces, verify::LoadPattern::PointLoad, load, down);
     g.lp_reversed = verify::solve_rbe(a, g.interfaces, verify::LoadPattern::None, -1, up);
     verify::ContactOptions co;
     co.max_load_steps = kStaticLoadSteps;

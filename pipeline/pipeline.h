@@ -156,8 +156,9 @@ struct GeneratedStatic {
 /// The rigid-block LP and the contact verdict on the blocks of a tessellation, on the bodies the
 /// simulation uses (spec: friction, supported blocks, load block). Never throws for geometry the
 /// verdicts cannot use: the reason goes to `error`.
+/// `lp`: the LP's options (solver, pyramid) for all three solves (gravity_sign is set per solve).
 GeneratedStatic run_generated_static(const gen::Scene& sc, const BlocksStage& b, const sim::SimulationSpec& spec,
-                                     const RunOptions& ro);
+                                     const RunOptions& ro, const verify::RbeOptions& lp = {});
 
 // --- the whole job on a target scene (`masonry run`) --------------------------------------------
 

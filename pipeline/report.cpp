@@ -259,6 +259,8 @@ Json static_report(const GeneratedStatic& st) {
             {"reversed_gravity_feasible", st.lp_reversed.feasible},
             {"certifies", st.lp.feasible && !st.lp_reversed.feasible},
             {"variables", st.lp.variables},
+            {"solver", st.lp.solver},
+            {"iterations", st.lp.iterations + st.lp_loaded.iterations + st.lp_reversed.iterations},
             {"time_s", st.lp.solve_s + st.lp_loaded.solve_s + st.lp_reversed.solve_s}}},
           {"contact", contact_json(st.contact)},
           {"min_friction", st.min_friction >= 0 ? Json(st.min_friction) : Json(nullptr)},
@@ -431,6 +433,8 @@ Json verify_report(const sim::AssemblyScene& sc, const VerifyStage& v, const std
   j["pyramid_sides"] = v.options.pyramid_sides;
   j["variables"] = v.result.variables;
   j["constraints"] = v.result.constraints;
+  j["lp_solver"] = v.result.solver;
+  j["lp_iterations"] = v.result.iterations;
   j["total_weight_N"] = v.result.total_weight_N;
   j["time_verify_s"] = v.result.solve_s;
   j["contact"] = contact_json(v.contact);

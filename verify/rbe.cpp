@@ -12,6 +12,7 @@
 #include <set>
 #include <stdexcept>
 #include "generator/core/errors.h"
+#include "verify/rbe_ipm.h"
 
 namespace masonry::verify {
 namespace {
@@ -385,7 +386,14 @@ InterfaceForce interface_force(const RbeLp& lp, size_t I, const Interface& f, co
 // solution used.
 void solve(RbeLp& lp, const std::vector<Interface>& ifs, LoadPattern pattern, double max_load_factor, double unit,
            double W, ClpSimplex& model, RbeResult& res) {
-  const int status = solve_lp(lp, model);
+  int status = 0;
+  if (pattern != LoadPattern::None) {  // self-weight alone first: "feasible" is about λ = 0
+    RbeLp self = lp;
+    self.chi[self.lam] = 0.0;
+    ClpSimplex check;
+    if (solve_lp(self, check) == 1) status = 1;
+  }
+  if (status == 0) status = solve_lp(lp, model);
   if (status == 1) {  // infeasible under self-weight: minimal tension (slack form)
     res.feasible = false;
     res.status = "infeasible";
@@ -410,6 +418,117 @@ void solve(RbeLp& lp, const std::vector<Interface>& ifs, LoadPattern pattern, do
   } else {
     throw std::runtime_error("CLP returned status " + std::to_string(status));
   }
+}
+
+// The same LP in the interior-point method's structure (verify/rbe_ipm.h): one point per
+// interface vertex with its m pyramid generators (and, with `tension`, the tension direction at
+// cost 1: the slack form); λ an explicit column scaled to unit entries.
+struct IpmProblem {
+  ipm::StructuredLp lp;
+  std::vector<int> layout;    // point column -> RbeLp column
+  double lambda_scale = 0.0;  // λ = x[last] / lambda_scale (0: no λ column)
+};
+
+IpmProblem structured_lp(const RbeLp& L, const std::vector<Interface>& ifs, const BlockWeights& w, double friction,
+                         double Lc, LoadPattern pattern, int load_block, double unit, double gravity_sign, bool tension) {
+  IpmProblem P;
+  ipm::StructuredLp& s = P.lp;
+  const int nb = static_cast<int>(w.weight.size());
+  s.rows = 6 * nb;
+  s.b = Eigen::VectorXd::Zero(s.rows);
+  for (int i = 0; i < nb; ++i) s.b[6 * i + 2] = gravity_sign * w.weight[size_t(i)] / unit;
+  std::vector<double> cost;
+  for (size_t I = 0; I < ifs.size(); ++I) {
+    const Interface& f = ifs[I];
+    const std::vector<Eigen::Vector3d> g = pyramid_generators(f, friction, L.m);
+    for (size_t k = 0; k < f.polygon.size(); ++k) {
+      ipm::StructuredLp::Point pt;
+      pt.a = f.a, pt.b = f.b;
+      pt.ra = (f.polygon[k] - w.centroid[size_t(f.a)]) / Lc;
+      if (f.b >= 0) pt.rb = (f.polygon[k] - w.centroid[size_t(f.b)]) / Lc;
+      pt.first = static_cast<int>(s.direction.size());
+      pt.count = L.m + (tension ? 1 : 0);
+      for (int d = 0; d < pt.count; ++d) {
+        s.direction.push_back(g[size_t(d)]);
+        P.layout.push_back(L.column(I, k) + d);
+        cost.push_back(d == L.m ? 1.0 : 0.0);
+      }
+      s.points.push_back(pt);
+    }
+  }
+  std::vector<std::pair<int, double>> load;
+  if (pattern == LoadPattern::PointLoad) load.push_back({6 * load_block + 2, -w.total / unit});
+  if (pattern == LoadPattern::Horizontal)
+    for (int i = 0; i < nb; ++i) load.push_back({6 * i, w.weight[size_t(i)] / unit});
+  if (!load.empty()) {
+    double scale = 0;
+    for (const auto& e : load) scale = std::max(scale, std::abs(e.second));
+    for (auto& e : load) e.second /= scale;
+    s.extra.push_back(load);
+    cost.push_back(-1.0);  // maximise λ
+    P.lambda_scale = scale;
+  }
+  s.c = Eigen::Map<const Eigen::VectorXd>(cost.data(), static_cast<Eigen::Index>(cost.size()));
+  return P;
+}
+
+// The solution in RbeLp's column layout (for extract_forces).
+std::vector<double> to_layout(const RbeLp& L, const IpmProblem& P, const Eigen::VectorXd& x, double lambda) {
+  std::vector<double> X(size_t(L.ncol), 0.0);
+  for (size_t j = 0; j < P.layout.size(); ++j) X[size_t(P.layout[j])] = x[static_cast<Eigen::Index>(j)];
+  X[size_t(L.lam)] = lambda;
+  return X;
+}
+
+// `solve` by the interior-point method: the LP, then (unbounded λ) the forces at λ = max, or
+// (self-weight infeasible) the slack form. False when a solve stalls (the caller runs CLP).
+bool solve_ipm(const RbeLp& L, const std::vector<Interface>& ifs, const BlockWeights& w, double friction, double Lc,
+               LoadPattern pattern, int load_block, double unit, const RbeOptions& o, RbeResult& res, std::vector<double>& X) {
+  auto run = [&](const IpmProblem& P, const ipm::Options& io = {}) {
+    ipm::Result r = ipm::solve(P.lp, io);
+    res.iterations += r.iterations;
+    return r;
+  };
+  // self-weight first (the self-dual embedding: an equilibrium, or a mechanism as certificate)
+  const IpmProblem self = structured_lp(L, ifs, w, friction, Lc, LoadPattern::None, load_block, unit, o.gravity_sign, false);
+  const ipm::Result r = run(self);
+  if (r.status == ipm::Status::Stalled || r.status == ipm::Status::DualInfeasible) return false;
+  if (r.status == ipm::Status::PrimalInfeasible) {  // infeasible under self-weight: minimal tension
+    res.feasible = false;
+    res.status = "infeasible";
+    const IpmProblem slack = structured_lp(L, ifs, w, friction, Lc, LoadPattern::None, load_block, unit, o.gravity_sign, true);
+    const ipm::Result rs = run(slack);
+    if (rs.status == ipm::Status::Stalled || rs.status == ipm::Status::DualInfeasible) return false;
+    if (rs.status == ipm::Status::PrimalInfeasible) {  // normal pulls cannot hold it either: shear is missing
+      res.tension_needed = std::numeric_limits<double>::infinity();
+      res.note = "no equilibrium even with tension at the joints: the blocks need shear (friction too low)";
+      res.forces_valid = false;
+      return true;
+    }
+    res.tension_needed = rs.objective * unit / w.total;
+    X = to_layout(L, slack, rs.x, 0.0);
+    return true;
+  }
+  res.feasible = true;
+  if (pattern == LoadPattern::None) {
+    res.status = "feasible";
+    X = to_layout(L, self, r.x, 0.0);
+    return true;
+  }
+  // max λ, 0 ≤ λ ≤ max: feasible (λ = 0 is) and bounded, so the primal-dual method with bounds
+  IpmProblem main = structured_lp(L, ifs, w, friction, Lc, pattern, load_block, unit, o.gravity_sign, false);
+  main.lp.upper = Eigen::VectorXd::Constant(main.lp.columns(), INFINITY);
+  main.lp.upper[main.lp.columns() - 1] = o.max_load_factor * main.lambda_scale;
+  ipm::Options fo;
+  fo.known_feasible = true;
+  const ipm::Result rl = run(main, fo);
+  if (rl.status != ipm::Status::Optimal) return false;
+  const double lam = std::min(rl.x[rl.x.size() - 1] / main.lambda_scale, o.max_load_factor);
+  res.load_factor = lam;
+  res.status = lam >= o.max_load_factor * (1 - 1e-7) ? "unbounded" : "collapse_load";
+  if (res.status == "unbounded") res.load_factor = o.max_load_factor;
+  X = to_layout(L, main, rl.x, res.load_factor);
+  return true;
 }
 
 // Interface resultants at the solution x, with the hinge and sliding counts.
@@ -445,10 +564,27 @@ RbeResult solve_rbe(const gen::BlockAssembly& as, const std::vector<Interface>& 
   bounds_and_objective(lp, ifs, pattern, o.max_load_factor);
   res.variables = lp.ncol;
   res.constraints = lp.nrow;
-  ClpSimplex model;
-  solve(lp, ifs, pattern, o.max_load_factor, unit, w.total, model, res);
+  std::vector<double> x;
+  bool done = false;
+  if (o.solver == LpSolver::InteriorPoint) {
+    done = solve_ipm(lp, ifs, w, as.friction, L, pattern, load_block, unit, o, res, x);
+    res.solver = done ? "interior_point" : "simplex (interior point stalled)";
+    if (!done) {  // start the result afresh for the simplex, keeping what describes the problem
+      RbeResult fresh;
+      fresh.variables = res.variables, fresh.constraints = res.constraints, fresh.total_weight_N = res.total_weight_N;
+      fresh.solver = res.solver, fresh.iterations = res.iterations;
+      res = fresh;
+    }
+  } else {
+    res.solver = "simplex";
+  }
+  if (!done) {
+    ClpSimplex model;
+    solve(lp, ifs, pattern, o.max_load_factor, unit, w.total, model, res);
+    if (res.forces_valid) x.assign(model.primalColumnSolution(), model.primalColumnSolution() + lp.ncol);
+  }
   if (res.forces_valid)
-    extract_forces(lp, ifs, model.primalColumnSolution(), unit, as.friction, res);
+    extract_forces(lp, ifs, x.data(), unit, as.friction, res);
   else
     res.forces.assign(ifs.size(), InterfaceForce{});  // no solution: zero forces, one per interface
   res.solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

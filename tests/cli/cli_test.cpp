@@ -269,6 +269,16 @@ TEST(Verify, ArchVerdictsAndLoadFactor) {
   EXPECT_FALSE(rt["contact_stands"].get<bool>()) << "too thin for the contact model too";
   EXPECT_EQ(run("verify " + scene + " --out " + fresh_dir("verify-bad").string() + " --load point:99").code,
             masonry::kExitInvalidInput);
+  // the simplex (CLP) as the user's cross-check: the same load factor as the default interior point
+  EXPECT_EQ(rl["lp_solver"], "interior_point");
+  const fs::path simplex = fresh_dir("verify-simplex");
+  ASSERT_EQ(run("verify " + scene + " --out " + simplex.string() + " -q --load point:5 --lp-solver simplex").code, 0);
+  const auto rs = nlohmann::json::parse(slurp(simplex / "report.json"));
+  EXPECT_EQ(rs["lp_solver"], "simplex");
+  EXPECT_NEAR(rs["static_load_factor"].get<double>(), rl["static_load_factor"].get<double>(),
+              1e-6 * rl["static_load_factor"].get<double>());
+  EXPECT_EQ(run("verify " + scene + " --out " + fresh_dir("verify-bad-solver").string() + " --lp-solver cplex").code,
+            masonry::kExitUsage);  // a command-line error, like any bad option value
 }
 
 // A target scene: the pipeline to blocks, then both static verdicts on the generated blocks.

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "sim/assemblies.h"
 #include "verify/rbe.h"
@@ -135,6 +137,100 @@ TEST(Rbe, ResultantsBalanceWeightAndLoad) {
     }
     if (pattern == LoadPattern::PointLoad) {
       EXPECT_GT(r.load_factor, 0.0);
+    }
+  }
+}
+
+// The interior-point method against CLP's dual simplex (an independent solver, the vertex
+// solution): same verdict, the same load factor and minimal tension within 1e-6 relative, on
+// feasible, infeasible (a Farkas certificate), unbounded, reversed-gravity and shear-less cases,
+// and no fallback to the simplex on any of them.
+TEST(Rbe, InteriorPointAgreesWithTheSimplex) {
+  struct Case {
+    std::string name;
+    gen::BlockAssembly a;
+    LoadPattern pattern;
+    double gravity = 1.0;
+    int block = -1;
+  };
+  std::vector<Case> cases;
+  for (double t : {0.09, 0.105, 0.1075, 0.11, 0.15, 0.2}) {
+    sim::ArchParams p;
+    p.thickness = t;
+    cases.push_back({"arch t/R " + std::to_string(t), sim::make_arch(p), LoadPattern::PointLoad});
+  }
+  {
+    sim::ArchParams p;
+    cases.push_back({"arch reversed gravity", sim::make_arch(p), LoadPattern::None, -1.0});
+    cases.push_back({"arch horizontal", sim::make_arch(p), LoadPattern::Horizontal});
+    auto smooth = sim::make_arch(p);
+    smooth.friction = 0.0;
+    cases.push_back({"arch friction 0", smooth, LoadPattern::None});
+  }
+  for (double f : {0.5, 0.99, 1.01}) {
+    sim::StackParams p;
+    p.overhang_fraction = f;
+    cases.push_back({"stack " + std::to_string(f), sim::make_stack(p), LoadPattern::PointLoad});
+  }
+  {
+    sim::StackParams p;
+    p.overhang_fraction = 0.5;  // the bottom block pressed into the ground: λ at the cap
+    cases.push_back({"stack bottom loaded", sim::make_stack(p), LoadPattern::PointLoad, 1.0, 0});
+  }
+  for (double th : {20.0, 33.0}) {
+    sim::InclineParams p;
+    p.angle_deg = th;
+    cases.push_back({"incline " + std::to_string(th), sim::make_incline(p, 0.6), LoadPattern::Horizontal});
+  }
+  {
+    sim::BarrelParams p;
+    p.blocks = 12;
+    p.rings = 6;
+    cases.push_back({"barrel 72", sim::make_barrel(p), LoadPattern::PointLoad});
+    cases.push_back({"barrel 72 horizontal", sim::make_barrel(p), LoadPattern::Horizontal});
+    cases.push_back({"barrel 72 reversed", sim::make_barrel(p), LoadPattern::None, -1.0});
+  }
+  for (const Case& c : cases) {
+    const auto I = find_interfaces(c.a);
+    RbeOptions ipm, clp;
+    ipm.gravity_sign = clp.gravity_sign = c.gravity;
+    clp.solver = LpSolver::Simplex;
+    const RbeResult r = solve_rbe(c.a, I, c.pattern, c.block, ipm);
+    const RbeResult s = solve_rbe(c.a, I, c.pattern, c.block, clp);
+    SCOPED_TRACE(c.name);
+    // μ = 0: the pyramid collapses onto the normal, the equilibrium rows lose rank and the normal
+    // equations are singular: the interior point stalls and the simplex decides (documented)
+    EXPECT_EQ(r.solver, c.a.friction > 0 ? "interior_point" : "simplex (interior point stalled)");
+    EXPECT_EQ(s.solver, "simplex");
+    EXPECT_EQ(r.status, s.status);
+    EXPECT_EQ(r.feasible, s.feasible);
+    EXPECT_NEAR(r.load_factor, s.load_factor, 1e-6 * std::max(1e-3, std::abs(s.load_factor)));
+    if (std::isfinite(s.tension_needed)) {
+      EXPECT_NEAR(r.tension_needed, s.tension_needed, 1e-6 * std::max(1e-6, s.tension_needed));
+    } else {
+      EXPECT_FALSE(std::isfinite(r.tension_needed));
+    }
+    EXPECT_EQ(r.forces_valid, s.forces_valid);
+    if (c.name == "stack bottom loaded") {
+      EXPECT_EQ(r.status, "unbounded");
+    }
+    if (!r.feasible || !r.forces_valid) continue;
+    // Newton at the interior solution: every block balances its weight and the load
+    const double W = r.total_weight_N;
+    std::vector<Eigen::Vector3d> sum(c.a.blocks.size(), Eigen::Vector3d::Zero());
+    for (size_t k = 0; k < I.size(); ++k) {
+      sum[size_t(I[k].a)] += r.forces[k].resultant;
+      if (I[k].b >= 0) sum[size_t(I[k].b)] -= r.forces[k].resultant;
+      EXPECT_GE(r.forces[k].normal_N, -1e-9 * W);
+    }
+    Eigen::Vector3d total = Eigen::Vector3d::Zero();
+    for (const auto& f : sum) total += f;
+    const double applied = c.pattern == LoadPattern::None ? 0.0 : r.load_factor * W;
+    if (c.pattern == LoadPattern::Horizontal) {  // the joints resist λ W along +x
+      EXPECT_NEAR(total.x(), -applied, 1e-7 * (W + applied));
+      EXPECT_NEAR(total.z(), W, 1e-7 * W);
+    } else {
+      EXPECT_NEAR(total.z(), c.gravity * W + applied, 1e-7 * (W + applied));
     }
   }
 }
