@@ -364,6 +364,7 @@ GeneratedStatic run_generated_static(const gen::Scene& sc, const BlocksStage& b,
     verify::RbeOptions down = lp, up = lp;
     down.gravity_sign = 1, up.gravity_sign = -1;
     g.lp = verify::solve_rbe(a, g.interfaces, verify::LoadPattern::None, -1, down);
+    down.self_weight_feasible = g.lp.feasible;
     if (g.lp.feasible) g.lp_loaded = verify::solve_rbe(a, g.interfaces, verify::LoadPattern::PointLoad, load, down);
     g.lp_reversed = verify::solve_rbe(a, g.interfaces, verify::LoadPattern::None, -1, up);
     verify::ContactOptions co;
@@ -457,7 +458,9 @@ AssemblyRun run_assembly(const sim::AssemblyScene& sc, const RunOptions& ro) {
     r.load = sim::run_point_load(sc.assembly, sc.settings, sc.load_block, &r.recording);
     r.interfaces = verify::find_interfaces(sc.assembly);
     r.unloaded = verify::solve_rbe(sc.assembly, r.interfaces, verify::LoadPattern::None);
-    r.loaded = verify::solve_rbe(sc.assembly, r.interfaces, verify::LoadPattern::PointLoad, r.load.block);
+    verify::RbeOptions lo;
+    lo.self_weight_feasible = r.unloaded.feasible;
+    r.loaded = verify::solve_rbe(sc.assembly, r.interfaces, verify::LoadPattern::PointLoad, r.load.block, lo);
   } catch (const InvalidInput& e) {
     throw InvalidInput(sc.path + ": " + e.what());
   }

@@ -491,7 +491,11 @@ bool solve_ipm(const RbeLp& L, const std::vector<Interface>& ifs, const BlockWei
   };
   // self-weight first (the self-dual embedding: an equilibrium, or a mechanism as certificate)
   const IpmProblem self = structured_lp(L, ifs, w, friction, Lc, LoadPattern::None, load_block, unit, o.gravity_sign, false);
-  const ipm::Result r = run(self);
+  ipm::Result r;
+  if (o.self_weight_feasible && pattern != LoadPattern::None)
+    r.status = ipm::Status::Optimal;  // known: go straight to the load factor
+  else
+    r = run(self);
   if (r.status == ipm::Status::Stalled || r.status == ipm::Status::DualInfeasible) return false;
   if (r.status == ipm::Status::PrimalInfeasible) {  // infeasible under self-weight: minimal tension
     res.feasible = false;

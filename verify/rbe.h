@@ -49,6 +49,8 @@ struct RbeOptions {
   double max_load_factor = 1e3;     // bound on λ (reported as "unbounded" when reached)
   double limit_tolerance = 1e-7;    // relative: vertex force ~ 0 (hinge) / friction at its limit
   double gravity_sign = 1.0;        // -1: gravity reversed (a sanity check; see contact.h)
+  bool self_weight_feasible = false; // the caller has shown self-weight feasible (LoadPattern::None
+                                     // result): the interior point skips that solve for a load factor
 };
 
 struct InterfaceForce {

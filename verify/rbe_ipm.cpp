@@ -482,7 +482,7 @@ Result solve_bounded(const StructuredLp& lp, const Options& o) {
   }
   const int nn = n + static_cast<int>(bounded.size());  // complementarity pairs
   const double nb = 1 + lp.b.lpNorm<Eigen::Infinity>(), nc = 1 + lp.c.lpNorm<Eigen::Infinity>();
-  double mu_prev = 1e300, mu0 = 1;
+  double mu_prev = 1e300, mu0 = 1, pres_prev = 1e300, dres_prev = 1e300, obj_prev = 0;
   int slow = 0;
   BestIterate best;
   auto bound_sum = [&](const VectorXd& a, const VectorXd& b) {
@@ -516,9 +516,13 @@ Result solve_bounded(const StructuredLp& lp, const Options& o) {
     }
     best.offer(res, x, y, cx);
     if (it == o.max_iterations) break;
-    slow = mu > 0.9 * mu_prev ? slow + 1 : 0;
-    mu_prev = mu;
-    if (slow >= 8 || !std::isfinite(mu)) break;
+    // stalled: ten iterations without progress in μ, the residuals or the objective (an unbounded
+    // λ climbing to its cap raises μ for a while but moves the objective)
+    const bool progress = mu < 0.9 * mu_prev || res.primal_residual < 0.9 * pres_prev || res.dual_residual < 0.9 * dres_prev ||
+                          std::abs(cx - obj_prev) > 1e-3 * std::abs(cx);
+    slow = progress ? 0 : slow + 1;
+    mu_prev = mu, pres_prev = res.primal_residual, dres_prev = res.dual_residual, obj_prev = cx;
+    if (slow >= 10 || !std::isfinite(mu)) break;
     // Θ = (X⁻¹Z + W⁻¹S)⁻¹
     VectorXd theta = x.cwiseQuotient(z);
     for (int j : bounded) theta[j] = 1.0 / (z[j] / x[j] + sd[j] / w[j]);
