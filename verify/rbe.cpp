@@ -480,8 +480,9 @@ std::vector<double> to_layout(const RbeLp& L, const IpmProblem& P, const Eigen::
   return X;
 }
 
-// `solve` by the interior-point method: the LP, then (unbounded λ) the forces at λ = max, or
-// (self-weight infeasible) the slack form. False when a solve stalls (the caller runs CLP).
+// `solve` by the interior-point method: self-weight (a certificate when infeasible, then the
+// slack form's minimal tension), then max λ with 0 ≤ λ ≤ max (at the cap: "unbounded", with the
+// forces at λ = max, as the bounded simplex reports). False when a solve stalls (the caller runs CLP).
 bool solve_ipm(const RbeLp& L, const std::vector<Interface>& ifs, const BlockWeights& w, double friction, double Lc,
                LoadPattern pattern, int load_block, double unit, const RbeOptions& o, RbeResult& res, std::vector<double>& X) {
   auto run = [&](const IpmProblem& P, const ipm::Options& io = {}) {
