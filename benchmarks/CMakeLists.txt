@@ -30,3 +30,7 @@ masonry_set_warnings(bench_speed_error)
 add_executable(bench_lp bench_lp.cpp)
 target_link_libraries(bench_lp PRIVATE masonry::sim masonry::verify nlohmann_json::nlohmann_json)
 masonry_set_warnings(bench_lp)
+
+add_executable(bench_sim_scenes bench_sim_scenes.cpp)
+target_link_libraries(bench_sim_scenes PRIVATE masonry::pipeline nlohmann_json::nlohmann_json)
+masonry_set_warnings(bench_sim_scenes)

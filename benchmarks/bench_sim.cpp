@@ -3,9 +3,10 @@
 //     removal, found by bisection for each preset and a sweep of time step x iterations, next
 //     to the wall time per simulated second; theory t/R = 0.1075 (Milankovitch; notes/bullet-module.md);
 //  2. wall time per simulated second against block count (barrel vaults of 20 ... 2,000 blocks),
-//     sleeping off and on.
-// Writes benchmarks/results/<machine>/sim_critical_thickness.{json,svg} and sim_scale.json.
-// Usage: bench_sim OUTDIR [--quick]
+//     the hull-pair separating-axis cache (sim/sat_cache.h) off (Bullet's full test every step)
+//     and on (the default), with the fitted exponents.
+// Writes benchmarks/results/<machine>/sim_critical_thickness.{json,svg} and sim_scale.{json,svg}.
+// Usage: bench_sim OUTDIR [--quick | --presets]   (--presets: the two presets only, full bisection)
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -15,6 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "benchmarks/plot.h"
 #include "sim/protocols.h"
 
 using namespace masonry::sim;
@@ -127,14 +129,15 @@ std::string svg_plot(const Json& rows) {
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::cerr << "usage: bench_sim OUTDIR [--quick]\n";
+    std::cerr << "usage: bench_sim OUTDIR [--quick | --presets]\n";
     return 2;
   }
   const std::filesystem::path out = argv[1];
   const bool quick = argc > 2 && std::string(argv[2]) == "--quick";
+  const bool presets_only = quick || (argc > 2 && std::string(argv[2]) == "--presets");
   std::filesystem::create_directories(out);
   std::vector<Variant> variants = {{"preset screening", preset("screening")}, {"preset reference", preset("reference")}};
-  if (!quick)
+  if (!presets_only)
     for (double hz : {240.0, 500.0, 1000.0})
       for (int it : {10, 20, 50}) {
         SimSettings s = preset("reference");
@@ -152,8 +155,9 @@ int main(int argc, char** argv) {
 
   // scale: barrel vaults, screening settings, 1 s after a 0.5 s ramp
   Json scale = Json::array();
+  masonry::bench::Series series = {{"full separating-axis test every step", {}}, {"separating-axis cache (default)", {}}};
   for (int rings : quick ? std::vector<int>{1, 5} : std::vector<int>{1, 5, 25, 100})
-    for (bool sleeping : {false, true}) {
+    for (bool cached : {false, true}) {
       BarrelParams p;
       p.blocks = 20;
       p.rings = rings;
@@ -162,18 +166,26 @@ int main(int argc, char** argv) {
       SimSettings s = preset("screening");
       s.gravity_ramp_s = 0.5;
       s.settle_s = 1.0;
-      s.world.sleeping = sleeping;
+      s.settle_rest_window_s = 0.0;  // the same simulated time at every size
+      if (!cached) s.world.sat_cache_tolerance = 0.0;
       const Assembly a = make_barrel(p);
       const StabilityReport r = run_formwork_removal(a, s);
+      series[cached ? 1 : 0].second.push_back({double(a.blocks.size()), r.wall_s / r.simulated_s});
       scale.push_back({{"blocks", a.blocks.size()},
-                       {"sleeping", sleeping},
+                       {"sat_cache", cached},
+                       {"sat_tests", {{"full", r.sat_tests.full}, {"reused", r.sat_tests.reused}, {"apart", r.sat_tests.apart}}},
                        {"stable", r.stable},
                        {"simulated_s", r.simulated_s},
                        {"wall_s", r.wall_s},
                        {"wall_per_simulated_s", r.wall_s / r.simulated_s}});
-      std::cerr << "[bench_sim] barrel " << a.blocks.size() << " blocks, sleeping " << sleeping << ": "
+      std::cerr << "[bench_sim] barrel " << a.blocks.size() << " blocks, SAT cache " << cached << ": "
                 << r.wall_s / r.simulated_s << " s wall per simulated s\n";
     }
-  std::ofstream(out / "sim_scale.json") << Json{{"preset", "screening"}, {"rows", scale}}.dump(2) << "\n";
+  std::ofstream(out / "sim_scale.json") << Json{{"preset", "screening"},
+                                                 {"exponent_full_sat", masonry::bench::exponent(series[0].second)},
+                                                 {"exponent_sat_cache", masonry::bench::exponent(series[1].second)},
+                                                 {"rows", scale}}.dump(2)
+                                         << "\n";
+  std::ofstream(out / "sim_scale.svg") << masonry::bench::loglog_svg(series, "blocks (barrel vaults), screening preset", "s wall / s");
   return 0;
 }

@@ -23,7 +23,7 @@ SimulationSpec read_simulation(const Json& j, const Reader& r) {
   r.known(sim, "/simulation",
           {"preset", "friction", "time_step", "iterations", "gravity_ramp", "ramp_damping", "settle", "formwork_lower",
            "formwork_strike", "collapse_displacement", "load_rate", "max_load_factor", "tilt_rate", "max_tilt",
-           "sleeping", "margin", "friction_anchors", "protocol", "load_block", "sample_rate", "aftermath", "quasi_static_release", "convex_tolerance", "verdict_after_ramp", "max_ramp_settlement", "supported_blocks"});
+           "sleeping", "margin", "friction_anchors", "protocol", "load_block", "sample_rate", "aftermath", "quasi_static_release", "convex_tolerance", "verdict_after_ramp", "max_ramp_settlement", "supported_blocks", "sat_cache", "settle_rest_window"});
   try {
     spec.settings = preset(r.str(sim, "preset", "/simulation", "screening"));
   } catch (const InvalidInput& e) {
@@ -37,6 +37,7 @@ SimulationSpec read_simulation(const Json& j, const Reader& r) {
   s.gravity_ramp_s = r.num(sim, "gravity_ramp", P, s.gravity_ramp_s, 0.0, 1e4, true);
   s.ramp_damping = r.num(sim, "ramp_damping", P, s.ramp_damping, 0.0, 1e4);
   s.settle_s = r.num(sim, "settle", P, s.settle_s, 0.0, 1e5);
+  s.settle_rest_window_s = r.num(sim, "settle_rest_window", P, s.settle_rest_window_s, 0.0, 1e5);
   s.formwork_lower_s = r.num(sim, "formwork_lower", P, s.formwork_lower_s, 0.0, 1e4);
   s.formwork_strike = r.num(sim, "formwork_strike", P, s.formwork_strike, 0.0, 1.0);
   s.collapse_displacement = r.num(sim, "collapse_displacement", P, s.collapse_displacement, 0.0, 1.0, true);
@@ -51,6 +52,7 @@ SimulationSpec read_simulation(const Json& j, const Reader& r) {
   s.world.friction_anchors = r.boolean(sim, "friction_anchors", P, s.world.friction_anchors);
   s.quasi_static_release = r.boolean(sim, "quasi_static_release", P, s.quasi_static_release);
   s.convex_tolerance = r.num(sim, "convex_tolerance", P, s.convex_tolerance, 0.0, 0.5);
+  s.world.sat_cache_tolerance = r.num(sim, "sat_cache", P, s.world.sat_cache_tolerance, 0.0, 1e-2);
   spec.verdict_after_ramp_set = sim.contains("verdict_after_ramp");
   spec.supported_blocks = r.str(sim, "supported_blocks", P, spec.supported_blocks);
   if (spec.supported_blocks != "fixed" && spec.supported_blocks != "abutments")

@@ -157,7 +157,7 @@ double run_for(Scene& sc, const SimSettings& s, double seconds, Recording* rec, 
     each(i * dt);
     sc.world.step();
     if (rec && (i % every == 0)) sc.record(rec);
-    if (s.progress && (i + 1) % per_second == 0) s.progress(sc.world.time_s() * sc.time_unit, sc.max_disp() / sc.L);
+    if (s.progress && (i + 1) % per_second == 0) s.progress(sc.world.time_s(), sc.max_disp() / sc.L);
     if (stop()) return (i + 1) * dt;
   }
   return steps * dt;
@@ -234,8 +234,19 @@ StabilityReport release(Scene& sc, const SimSettings& s, Recording* rec) {
     }
     for (auto id : sc.formwork) sc.world.remove(id);
   }
-  // 3. settle
-  if (sc.max_disp() <= 0.5 * sc.L) t += run_for(sc, s, s.settle_s, rec, [](double) {}, collapsed);
+  // 3. settle, to settle_s or until the displacement envelope stops growing
+  const double window = s.settle_rest_window_s, dt = s.world.time_step_s;
+  double in_window = 0.0, envelope = 0.0, previous = -1.0;
+  auto settled = [&] {
+    if (!(window > 0)) return false;
+    envelope = std::max(envelope, sc.max_disp());
+    if ((in_window += dt) < window - 0.5 * dt) return false;
+    const bool rest = previous >= 0 && envelope <= previous + 0.02 * threshold;
+    previous = envelope, envelope = 0.0, in_window = 0.0;
+    return rest;
+  };
+  if (sc.max_disp() <= 0.5 * sc.L)
+    t += run_for(sc, s, s.settle_s, rec, [](double) {}, [&] { return collapsed() || (!failed && settled()); });
   collapsed();
   // verdict
   double sum = 0;
@@ -254,6 +265,7 @@ StabilityReport release(Scene& sc, const SimSettings& s, Recording* rec) {
   r.residual_kinetic_energy_J = sc.world.kinetic_energy() / std::pow(sc.scale, 4);  // m ~ s^3, v^2 ~ s
   r.simulated_s = t * sc.time_unit;
   r.state_hash = sc.world.state_hash();
+  r.sat_tests = sc.world.sat_cache_stats();
   if (!r.stable) aftermath(sc, s, rec, [](double) {});
   r.wall_s = std::chrono::duration<double>(Clock::now() - t0).count();
   return r;

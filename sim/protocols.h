@@ -19,7 +19,12 @@ struct SimSettings {
   double formwork_strike = 0.02;           // formwork moved away by this x L ...
   double formwork_lower_s = 0.0;           // ... over this time (0: removed instantly, the default:
                                            // a slow strike let arches follow the wedges, see notes)
-  double settle_s = 6.0;                   // after removal (>= 30 sqrt(L/g) for verification)
+  double settle_s = 6.0;                   // after removal (>= 30 sqrt(L/g) for verification), at most:
+  double settle_rest_window_s = 1.0;       // the settle ends early once the envelope of the largest
+                                           // displacement over this window grew by less than 2 % of the
+                                           // collapse displacement over the window before (at rest or
+                                           // rocking in place; 0: always settle_s). Creep below that rate
+                                           // adds at most 2 % x settle_s / window of the threshold.
   bool quasi_static_release = true;        // default: formwork taken away before the gravity ramp,
                                            // the slow damped ramp is the release (an infinitely slow
                                            // strike; notes/bullet-module.md recipe). false: blocks settle on
@@ -47,9 +52,10 @@ struct SimSettings {
                                            // blocks are concave only on the intrados/extrados
                                            // (curvature); their planar joints keep the hulls of
                                            // neighbours apart, so the hull changes no contact
-  /// Called about once per simulated second with the model time [s] and the largest block
-  /// displacement over the characteristic length (progress lines on stderr); may be empty.
-  std::function<void(double model_time_s, double max_displacement)> progress;
+  /// Called about once per simulated second with the simulated time [s] of the normalised world
+  /// (characteristic length 1 m: the units of the durations and rates above, not model time) and
+  /// the largest block displacement over the characteristic length (progress lines); may be empty.
+  std::function<void(double simulated_s, double max_displacement)> progress;
 };
 
 /// "screening" (240 Hz, 50 iterations, 2 s ramp) or "reference" (1000 Hz, 20 iterations,
@@ -87,6 +93,7 @@ struct StabilityReport {
   double wall_s = 0.0;
   double scale = 1.0;                // simulation scale s (lengths x s); times reported unscaled
   std::uint64_t state_hash = 0;
+  World::SatCacheStats sat_tests;    // hull-pair narrow phase of the run (sim/sat_cache.h)
   int blocks = 0;
   double total_weight_N = 0.0;
 };

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <vector>
 #include "generator/core/errors.h"
+#include "sim/sat_cache.h"
 
 namespace masonry::sim {
 namespace {
@@ -18,6 +19,7 @@ Eigen::Vector3d eig(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
 struct World::Impl {
   WorldDef def;
   btDefaultCollisionConfiguration config;
+  CachedSatCreateFunc cached_sat;  // outlives the dispatcher's algorithms
   btCollisionDispatcher dispatcher{&config};
   btDbvtBroadphase broadphase;
   btSequentialImpulseConstraintSolver solver;
@@ -68,6 +70,11 @@ World::World(const WorldDef& def) : impl_(std::make_unique<Impl>()) {
   if (def.two_friction_directions)
     si.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS | SOLVER_DISABLE_VELOCITY_DEPENDENT_FRICTION_DIRECTION;
   w.getDispatchInfo().m_enableSatConvex = true;
+  if (def.sat_cache_tolerance > 0) {
+    impl_->cached_sat.tolerance_m = impl_->cached_sat.tolerance_rad = def.sat_cache_tolerance;
+    register_cached_sat(impl_->dispatcher, impl_->cached_sat,
+                        impl_->config.getCollisionAlgorithmCreateFunc(CONVEX_HULL_SHAPE_PROXYTYPE, CONVEX_HULL_SHAPE_PROXYTYPE));
+  }
   w.getDispatchInfo().m_deterministicOverlappingPairs = true;
 }
 
@@ -235,6 +242,11 @@ RigidState World::state(BodyId id) const {
 double World::mass(BodyId id) const {
   const double inv = impl_->at(id).body->getInvMass();
   return inv > 0 ? 1.0 / inv : 0.0;
+}
+
+World::SatCacheStats World::sat_cache_stats() const {
+  const auto& st = impl_->cached_sat.stats;
+  return {st.full, st.reused, st.apart};
 }
 
 double World::kinetic_energy() const {

@@ -23,6 +23,10 @@ struct WorldDef {
   double erp2 = 0.2;
   double warmstarting = 0.85;
   double residual_threshold = 1e-7;          // least-squares early exit
+  /// Hull-hull pairs reuse their last separating axis while their relative pose stays within
+  /// this translation [m] and rotation [rad] of the pose of the last full separating-axis test
+  /// (contacts are still clipped every step; sim/sat_cache.h). 0: the full test every step.
+  double sat_cache_tolerance = 1e-4;
   double sleep_linear = 0.01, sleep_angular = 0.01;  // [m/s], [rad/s] when sleeping is on
 };
 
@@ -79,6 +83,12 @@ class World {
   double kinetic_energy() const;
   double time_s() const;
   int num_bodies() const;
+  /// Hull-pair tests of this world so far (sim/sat_cache.h): full separating-axis tests, reuses
+  /// of a touching pair's axis, separated pairs confirmed apart along their last separating axis.
+  struct SatCacheStats {
+    long long full = 0, reused = 0, apart = 0;
+  };
+  SatCacheStats sat_cache_stats() const;
   /// Hash of all dynamic body states (bitwise), for determinism checks.
   std::uint64_t state_hash() const;
 

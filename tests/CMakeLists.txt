@@ -24,7 +24,7 @@ masonry_set_warnings(generator_tests)
 gtest_discover_tests(generator_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(sim_tests sim/world_test.cpp sim/protocols_test.cpp sim/shell_physics_test.cpp sim/determinism_test.cpp
-  sim/assemblies_test.cpp sim/recording_io_test.cpp)
+  sim/assemblies_test.cpp sim/recording_io_test.cpp sim/sat_cache_test.cpp)
 # masonry::generator only to build shells for the shell-physics tests; sim itself links core only.
 # TinyGLTF and stb: recording_io_test reads the GLB and PNG outputs back.
 target_link_libraries(sim_tests PRIVATE masonry::sim masonry::generator TinyGLTF::TinyGLTF stb GTest::gtest_main)
@@ -44,7 +44,7 @@ gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
 add_test(NAME gltf_validator.collapse_glb
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/web/check_glb.sh $<TARGET_FILE:masonry> ${PROJECT_SOURCE_DIR})
 
-add_executable(verify_tests verify/rbe_test.cpp verify/contact_test.cpp)
+add_executable(verify_tests verify/rbe_test.cpp verify/contact_test.cpp verify/bullet_lp_test.cpp)
 target_link_libraries(verify_tests PRIVATE masonry::verify masonry::sim GTest::gtest_main)
 masonry_set_warnings(verify_tests)
 gtest_discover_tests(verify_tests DISCOVERY_TIMEOUT 60)

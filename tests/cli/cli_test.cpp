@@ -323,9 +323,12 @@ TEST(Run, AssemblySceneGivesBothVerdicts) {
   const auto rep = nlohmann::json::parse(slurp(out / "report.json"));
   EXPECT_TRUE(rep["stable"].get<bool>());
   EXPECT_TRUE(rep["static_equilibrium"].get<bool>());
-  // Bullet's measured collapse load and the LP's limit load agree within 10 %
-  EXPECT_NEAR(rep["collapse_load_factor"].get<double>(), rep["static_load_factor"].get<double>(),
-              0.1 * rep["static_load_factor"].get<double>());
+  // Bullet's measured collapse load against the LP's limit load: one screening run scatters from
+  // -33 % to +4 % of it over load rates (tests/verify/bullet_lp_test.cpp compares the median), so
+  // a single run is held to that band, not to a tighter one it would meet only by chance
+  const double lp = rep["static_load_factor"].get<double>();
+  EXPECT_GT(rep["collapse_load_factor"].get<double>(), 0.6 * lp);
+  EXPECT_LT(rep["collapse_load_factor"].get<double>(), 1.1 * lp);
   for (const char* f : {"collapse.glb", "sequence.csv", "equilibrium.svg", "frame_00.png", "frame_05.png"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
 }

@@ -2,7 +2,8 @@
 // states, run after run and build after build. The committed hash is the state of a 12-voussoir
 // arch after the screening release; it changes only when the simulation itself changes (Bullet
 // version, world settings, protocol, assembly geometry) — then re-measure it, say why in the
-// commit, and check the physics tests still hold.
+// commit, and check the physics tests still hold. Last change: the hull-pair separating-axis
+// cache (sim/sat_cache.h) and the settle that ends once the displacements rest.
 #include <gtest/gtest.h>
 
 #include <cinttypes>
@@ -29,7 +30,7 @@ TEST(Determinism, SmallArchReleaseHasTheCommittedStateHash) {
   EXPECT_EQ(a.state_hash, b.state_hash) << "two runs in one process differ";
   EXPECT_TRUE(a.stable);
   std::printf("state hash %016" PRIx64 "\n", a.state_hash);
-  EXPECT_EQ(a.state_hash, UINT64_C(0x0626aa574851dc03)) << "re-measure only when the simulation changed on purpose";
+  EXPECT_EQ(a.state_hash, UINT64_C(0x819759c3e15fae38)) << "re-measure only when the simulation changed on purpose";
 }
 
 }  // namespace

@@ -1,0 +1,39 @@
+#pragma once
+// Private to sim/ (Bullet types): a hull-hull contact algorithm that runs Bullet's own
+// separating-axis test (btPolyhedralContactClipping::findSeparatingAxis) only when the pair's
+// relative pose has moved since the last full test, and otherwise reuses that test's axis.
+//
+// Why: in a standing vault the blocks move by micrometres, yet Bullet repeats the full SAT
+// (every face normal and every edge-pair direction of both hulls, O(E1 E2 V)) for every touching
+// pair at every step: 54 % of `masonry run`'s Bullet time on the Teaser (perf, notes/bullet-module.md).
+// The contact manifold itself is still rebuilt every step by Bullet's face clipping
+// (clipHullAgainstHull) along the axis, so contact points and depths follow the bodies exactly;
+// only the choice of the reference axis is remembered. An axis from an edge-edge pair (a contact
+// point Bullet adds inside the SAT) is never reused: those pairs run the full test every step.
+#include <BulletCollision/CollisionDispatch/btCollisionCreateFunc.h>
+
+class btCollisionDispatcher;
+
+namespace masonry::sim {
+
+/// Registers the cached algorithm for CONVEX_HULL × CONVEX_HULL pairs (also the children of
+/// compound shapes) on `dispatcher`. A pair re-runs the full SAT when its relative translation
+/// since the last full test exceeds `tolerance_m` or its relative rotation `tolerance_rad`, or
+/// after `refresh_steps` reuses. The create function must outlive the dispatcher's algorithms.
+struct CachedSatCreateFunc : btCollisionAlgorithmCreateFunc {
+  double tolerance_m = 1e-4;
+  double tolerance_rad = 1e-4;
+  int refresh_steps = 64;
+  btCollisionAlgorithmCreateFunc* fallback = nullptr;  ///< for shapes without polyhedral features
+  /// Per hull pair and step: full SAT runs, reuses of an overlapping pair's axis, pairs found
+  /// still apart along their last separating axis, and full runs that added an edge-edge point.
+  struct Stats {
+    long long full = 0, reused = 0, apart = 0, edge_points = 0;
+  } stats;
+  btCollisionAlgorithm* CreateCollisionAlgorithm(btCollisionAlgorithmConstructionInfo& ci, const btCollisionObjectWrapper* body0,
+                                                 const btCollisionObjectWrapper* body1) override;
+};
+
+void register_cached_sat(btCollisionDispatcher& dispatcher, CachedSatCreateFunc& create, btCollisionAlgorithmCreateFunc* fallback);
+
+}  // namespace masonry::sim
