@@ -278,19 +278,17 @@ namespace {
 // against the protocol's longest course (gravity ramp, formwork, settle, the load ramp to its cap,
 // aftermath), the rate (simulated seconds per wall second) and the remaining wall time that
 // course would take at that rate (an upper bound: a collapse ends the ramp early).
-std::function<void(double, double)> point_load_progress(const std::string& tag, const sim::SimSettings& s) {
-  const double release = s.gravity_ramp_s + s.formwork_lower_s + s.settle_s;
-  const double longest = release + s.max_load_factor / s.load_rate + s.aftermath_s;
+std::function<void(const char*, double, double, double)> point_load_progress(const std::string& tag, const sim::SimSettings& s) {
+  const double longest = s.gravity_ramp_s + s.formwork_lower_s + s.settle_s + s.max_load_factor / s.load_rate + s.aftermath_s;
   const auto start = std::chrono::steady_clock::now();
-  return [tag, release, longest, start, rate = s.load_rate, ramp = s.gravity_ramp_s](double t, double d) {
+  return [tag, longest, start](const char* stage, double t, double factor, double d) {
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const double speed = wall > 0 ? t / wall : 0.0;
-    char stage[64];
-    if (t <= ramp) std::snprintf(stage, sizeof stage, "gravity ramp");
-    else if (t <= release) std::snprintf(stage, sizeof stage, "settle");
-    else std::snprintf(stage, sizeof stage, "point load %.2f x weight", (t - release) * rate);
+    char what[64];
+    if (std::string(stage) == "point load") std::snprintf(what, sizeof what, "point load %.3g x weight", factor);
+    else std::snprintf(what, sizeof what, "%s", stage);
     char line[256];
-    std::snprintf(line, sizeof line, "%s: simulated %.0f of <= %.0f s, %.2g s/s, ETA <= %.0f s, max displacement %.2g L", stage, t,
+    std::snprintf(line, sizeof line, "%s: simulated %.0f of <= %.0f s, %.2g s/s, ETA <= %.0f s, max displacement %.2g L", what, t,
                   longest, speed, speed > 0 ? std::max(0.0, longest - t) / speed : 0.0, d);
     std::cerr << "[masonry " << tag << "] " << line << "\n";
   };

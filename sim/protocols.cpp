@@ -67,6 +67,8 @@ struct Scene {
   double weight = 0.0;               // [N], scaled model
   double g = 9.81;
   double load_factor = 0.0;          // point load / weight applied now (recorded per frame)
+  double tilt_factor = 0.0;          // tilt λ = a/g applied now
+  const char* stage = "gravity ramp";  // for the progress lines
   double lowest_support = 0.0;       // lowest z of the supports (scaled): the floor of the aftermath
   double friction = 0.8;
 
@@ -157,7 +159,7 @@ double run_for(Scene& sc, const SimSettings& s, double seconds, Recording* rec, 
     each(i * dt);
     sc.world.step();
     if (rec && (i % every == 0)) sc.record(rec);
-    if (s.progress && (i + 1) % per_second == 0) s.progress(sc.world.time_s(), sc.max_disp() / sc.L);
+    if (s.progress && (i + 1) % per_second == 0) s.progress(sc.stage, sc.world.time_s(), std::max(sc.load_factor, sc.tilt_factor), sc.max_disp() / sc.L);
     if (stop()) return (i + 1) * dt;
   }
   return steps * dt;
@@ -172,6 +174,7 @@ template <class Each>
 void aftermath(Scene& sc, const SimSettings& s, Recording* rec, Each each) {
   if (!rec || !(s.aftermath_s > 0)) return;
   rec->collapse_frame = static_cast<int>(rec->frames.size());
+  sc.stage = "aftermath";
   if (std::isfinite(sc.lowest_support)) sc.world.add_ground(sc.lowest_support, sc.friction);
   const double t0 = sc.world.time_s();
   auto settled = [&] {
@@ -225,6 +228,7 @@ StabilityReport release(Scene& sc, const SimSettings& s, Recording* rec) {
   };
   if (!sc.formwork.empty()) {
     if (s.formwork_lower_s > 0) {
+      sc.stage = "formwork strike";
       t += run_for(sc, s, s.formwork_lower_s, rec,
                    [&](double tt) {
                      const double d = s.formwork_strike * sc.L * smoothstep(tt / s.formwork_lower_s);
@@ -245,6 +249,7 @@ StabilityReport release(Scene& sc, const SimSettings& s, Recording* rec) {
     previous = envelope, envelope = 0.0, in_window = 0.0;
     return rest;
   };
+  sc.stage = "settle";
   if (sc.max_disp() <= 0.5 * sc.L)
     t += run_for(sc, s, s.settle_s, rec, [](double) {}, [&] { return collapsed() || (!failed && settled()); });
   collapsed();
@@ -329,11 +334,12 @@ namespace {
 // displacement. Then, recording, the aftermath with the load `hold(λ)` (called once) returns
 // per step. Returns {collapsed, λ at collapse (or cap)}.
 template <class Apply, class Hold>
-std::pair<bool, double> ramp_until_collapse(Scene& sc, const SimSettings& s, double rate, double cap, Recording* rec,
-                                            Apply apply, Hold hold) {
+std::pair<bool, double> ramp_until_collapse(Scene& sc, const SimSettings& s, const char* stage, double rate, double cap,
+                                            Recording* rec, Apply apply, Hold hold) {
   for (size_t b = 0; b < sc.blocks.size(); ++b) sc.x0[b] = sc.world.state(sc.blocks[b]).position;
   const double threshold = s.collapse_displacement * sc.L;
   double lambda = 0.0;
+  sc.stage = stage;
   run_for(sc, s, cap / rate, rec,
           [&](double tt) {
             lambda = rate * tt;
@@ -363,7 +369,7 @@ LoadReport run_point_load(const Assembly& a, const SimSettings& s, int block, Re
   } else {
     std::tie(r.collapsed, r.collapse_load_factor) =
         ramp_until_collapse(
-            sc, s, s.load_rate, s.max_load_factor, rec,
+            sc, s, "point load", s.load_rate, s.max_load_factor, rec,
             [&](double lambda) {
               sc.load_factor = lambda;
               sc.world.apply_force(sc.blocks[r.block], Eigen::Vector3d(0, 0, -lambda * sc.weight));
@@ -391,7 +397,11 @@ TiltReport run_tilt(const Assembly& a, const SimSettings& s, Recording* rec) {
     r.collapsed = true;
   } else {
     std::tie(r.collapsed, r.critical_tilt_factor) = ramp_until_collapse(
-        sc, s, s.tilt_rate, s.max_tilt, rec, [&](double lambda) { sc.world.set_gravity(Eigen::Vector3d(lambda * sc.g, 0, -sc.g)); },
+        sc, s, "tilt", s.tilt_rate, s.max_tilt, rec,
+        [&](double lambda) {
+          sc.tilt_factor = lambda;
+          sc.world.set_gravity(Eigen::Vector3d(lambda * sc.g, 0, -sc.g));
+        },
         [](double) { return [](double) {}; });  // the tilt stays as it was (gravity is a setting)
   }
   r.wall_s = seconds_since(t0);

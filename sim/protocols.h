@@ -52,10 +52,12 @@ struct SimSettings {
                                            // blocks are concave only on the intrados/extrados
                                            // (curvature); their planar joints keep the hulls of
                                            // neighbours apart, so the hull changes no contact
-  /// Called about once per simulated second with the simulated time [s] of the normalised world
-  /// (characteristic length 1 m: the units of the durations and rates above, not model time) and
-  /// the largest block displacement over the characteristic length (progress lines); may be empty.
-  std::function<void(double simulated_s, double max_displacement)> progress;
+  /// Called about once per simulated second with the protocol's stage ("gravity ramp",
+  /// "settle", "point load", "tilt", "aftermath"), the simulated time [s] of the normalised world
+  /// (characteristic length 1 m: the units of the durations and rates above, not model time), the
+  /// load or tilt factor applied now and the largest block displacement over the characteristic
+  /// length (progress lines on stderr); may be empty.
+  std::function<void(const char* stage, double simulated_s, double factor, double max_displacement)> progress;
 };
 
 /// "screening" (240 Hz, 50 iterations, 2 s ramp) or "reference" (1000 Hz, 20 iterations,
