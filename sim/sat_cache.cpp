@@ -94,12 +94,7 @@ class CachedSatAlgorithm : public btActivatingCollisionAlgorithm {
       ++reuses_;
       ++params_.stats.reused;
       sep = trA.getBasis() * axis_local_;
-      // the cached axis still separates the hulls? (as TestSepAxis: project both, compare)
-      btScalar minA, maxA, minB, maxB;
-      btVector3 witA, witB;
-      hullA.project(trA, sep, minA, maxA, witA, witB);
-      hullB.project(trB, sep, minB, maxB, witA, witB);
-      overlap = !(maxA < minB || maxB < minA);
+      overlap = !separates(hullA, hullB, trA, trB, sep);  // as Bullet's TestSepAxis along the cached axis
       if (overlap && edge_point_) {
         const btVector3 n = trA.getBasis() * edge_normal_local_;
         const btVector3 pb = trB * edge_on_b_local_;
@@ -121,7 +116,6 @@ class CachedSatAlgorithm : public btActivatingCollisionAlgorithm {
       }
       separated_ = !overlap && find_separating_direction(hullA, hullB, trA, trB, separating_local_);
       shape0_ = shape0;
-      if (counting.added) ++params_.stats.edge_points;
       if (valid_) {
         axis_local_ = trA.getBasis().transpose() * sep;
         rel_ = rel;

@@ -26,9 +26,9 @@ struct CachedSatCreateFunc : btCollisionAlgorithmCreateFunc {
   int refresh_steps = 64;
   btCollisionAlgorithmCreateFunc* fallback = nullptr;  ///< for shapes without polyhedral features
   /// Per hull pair and step: full SAT runs, reuses of an overlapping pair's axis, pairs found
-  /// still apart along their last separating axis, and full runs that added an edge-edge point.
+  /// still apart along their last separating axis.
   struct Stats {
-    long long full = 0, reused = 0, apart = 0, edge_points = 0;
+    long long full = 0, reused = 0, apart = 0;
   } stats;
   btCollisionAlgorithm* CreateCollisionAlgorithm(btCollisionAlgorithmConstructionInfo& ci, const btCollisionObjectWrapper* body0,
                                                  const btCollisionObjectWrapper* body1) override;
