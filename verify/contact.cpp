@@ -247,15 +247,17 @@ class Solver {
   }
 
   // One load step from `from` to load F: a fixed point on the friction bounds. The first pass
-  // solves the stick problem (no slip); each next pass takes Y = μ f_n from the previous one
-  // (relaxed when the bounds oscillate) and minimises Π again, warm-started, inexactly (to a
-  // tenth of the gradient the new bounds leave). Converged when a tight pass leaves bounds that
+  // solves the stick problem (no slip); each next pass takes Y = boost × μ f_n from the previous
+  // one (relaxed when the bounds oscillate; boost = friction_continuation halved per pass down
+  // to 1) and minimises Π again, warm-started, inexactly (to a tenth of the gradient the new
+  // bounds leave). Converged when a tight pass leaves bounds that
   // change by less than friction_tolerance of the largest. On success `to` holds the converged
   // state with updated slips.
   Outcome step(const State& from, const Eigen::VectorXd& F, State& to, Eigen::VectorXd& last_x) {
     Eigen::VectorXd x = from.x;
-    std::vector<double> Y(m_.pts.size(), INFINITY);
+    std::vector<double> Y(m_.pts.size(), INFINITY), B = Y;  // bounds used; bounds before the boost
     double omega = 1.0, prev_change = INFINITY, last_change = INFINITY;
+    double boost = std::max(1.0, o_.friction_continuation);
     int rising = 0;
     for (int pass = 0; pass < o_.max_fixed_point; ++pass) {
       const double factor = pass == 0 ? 1.0 : std::clamp(0.1 * gradient_units(evaluate(x, F, from.slip, Y, false).grad), 1.0, 1e6);
@@ -272,7 +274,7 @@ class Solver {
           change = std::max(change, std::isinf(Y[k]) ? INFINITY : std::abs(target[k] - Y[k]));
           scale = std::max(scale, target[k]);
         }
-        return change <= o_.friction_tolerance * std::max(scale, 1e-300);
+        return boost <= 1.0 && change <= o_.friction_tolerance * std::max(scale, 1e-300);
       };
       bool consistent = consistent_bounds();
       if (consistent && factor > 1.0) {  // consistent after an inexact pass: settle x at these bounds
@@ -287,7 +289,9 @@ class Solver {
         for (size_t k = 0; k < m_.pts.size(); ++k) to.slip[k] = updated_slip(m_.pts[k], x, from.slip[k], Y[k]);
         return Outcome::Converged;
       }
-      for (size_t k = 0; k < m_.pts.size(); ++k) Y[k] = std::isinf(Y[k]) ? target[k] : (1 - omega) * Y[k] + omega * target[k];
+      for (size_t k = 0; k < m_.pts.size(); ++k) B[k] = std::isinf(B[k]) ? target[k] : (1 - omega) * B[k] + omega * target[k];
+      if (pass > 0) boost = std::max(1.0, 0.5 * boost);
+      for (size_t k = 0; k < m_.pts.size(); ++k) Y[k] = boost * B[k];
       rising = change > 0.95 * prev_change ? rising + 1 : 0;
       if (rising >= 3) omega = std::max(0.1, 0.5 * omega), rising = 0;  // oscillating: relax
       prev_change = change;

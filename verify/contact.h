@@ -42,6 +42,12 @@ struct ContactOptions {
   int max_newton = 100;                 ///< Newton steps per friction-bound pass
   int max_fixed_point = 200;            ///< friction-bound passes per load step
   double friction_tolerance = 1e-6;     ///< bound change / largest bound at which the passes stop
+  /// The first passes of a load step use friction bounds this many times Coulomb's (halved per
+  /// pass down to 1): bounds taken from the stick pass, where contacts that the consistent state
+  /// closes are still open (f_n = 0), made those passes frictionless there and a mechanism of an
+  /// intermediate pass read as a collapse (Stairs (b) "fell" at μ = 0.8 and stood at 1.5; with
+  /// the continuation it stands down to μ 0.42). Only bounds equal to Coulomb's end a step.
+  double friction_continuation = 8.0;
   double max_load_factor = 1e3;         ///< λ search bound ("unbounded" when reached)
   /// Called after each load step: phase ("gravity" / "load"), load parameter tried (fraction of
   /// gravity or λ), outcome ("holds", "runs away", "not converged"), Newton steps so far.

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <Eigen/SparseCore>
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -94,11 +95,17 @@ JointAxesResult joint_axes(const Eigen::MatrixX3d& P, const Eigen::MatrixX3d& N,
     res.axes.row(v) = d.transpose();
     res.max_deviation_deg = std::max(res.max_deviation_deg, std::acos(std::clamp(d.dot(N.row(v).transpose().normalized()), -1.0, 1.0)) * 180 / M_PI);
   }
+  std::vector<double> leans;
   for (int e = 0; e < ne; ++e) {
     res.max_residual = std::max(res.max_residual, std::abs(residual(e)));
     const int i = edges[size_t(e)][0], j = edges[size_t(e)][1];
     const Eigen::Vector3d m = (res.axes.row(i) + res.axes.row(j)).transpose().cross(ehat[size_t(e)]).normalized();
-    res.max_lean_deg = std::max(res.max_lean_deg, std::acos(std::clamp(std::abs(m.dot(q[size_t(e)])), 0.0, 1.0)) * 180 / M_PI);
+    leans.push_back(std::acos(std::clamp(std::abs(m.dot(q[size_t(e)])), 0.0, 1.0)) * 180 / M_PI);
+    res.max_lean_deg = std::max(res.max_lean_deg, leans.back());
+  }
+  if (!leans.empty()) {
+    std::sort(leans.begin(), leans.end());
+    res.p95_lean_deg = leans[std::min(leans.size() - 1, size_t(0.95 * double(leans.size())))];
   }
   return res;
 }

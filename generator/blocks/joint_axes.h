@@ -27,9 +27,14 @@ struct JointAxesResult {
   double max_residual = 0.0;        ///< max |(d̂_i × d̂_j) · ê| over the pattern edges (sine of the twist)
   double max_deviation_deg = 0.0;   ///< largest angle between an axis and its normal
   double max_lean_deg = 0.0;        ///< largest lean of a joint plane away from the normal plane of its edge
+  double p95_lean_deg = 0.0;        ///< 95th percentile of the leans
 };
 
-/// `edges`: the pattern edges (vertex pairs) whose side faces must be planar.
+/// `edges`: the pattern edges (vertex pairs) whose side faces must be planar — the joints. Leave
+/// out free faces on open edges: along a curved open edge whose normals twist (the helical free
+/// edge of a stair) consecutive free faces nearly coplanar in plan can only follow the normals by
+/// leaning; constrained, they tilted the axes of the whole edge (Stairs (b): 20° leans there,
+/// 12.8° max over the joints once left free; Spiral stairs 34.5° → 16°).
 JointAxesResult joint_axes(const Eigen::MatrixX3d& points, const Eigen::MatrixX3d& normals,
                            const std::vector<std::array<int, 2>>& edges);
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <map>
 #include <set>
 #include <chrono>
 #include <cmath>
@@ -138,15 +139,21 @@ std::vector<std::vector<int>> block_pattern(ShellBlocks& T, const MeshEdges& me,
 // quad over t.
 void joint_axes_of(ShellBlocks& T, const std::vector<std::vector<int>>& blocks, bool planar) {
   const auto t0 = Clock::now();
-  std::set<std::array<int, 2>> unique;
+  // The joints: pattern edges shared by two blocks, and boundary edges supported at both ends
+  // (faces against an abutment). A free face on an open edge touches nothing: it need not be
+  // planar, and constraining it would tilt the axes of the open edge (see joint_axes.h).
+  std::map<std::array<int, 2>, int> uses;
   for (const auto& f : blocks)
-    for (size_t k = 0; k < f.size(); ++k) unique.insert({std::min(f[k], f[(k + 1) % f.size()]), std::max(f[k], f[(k + 1) % f.size()])});
-  const std::vector<std::array<int, 2>> edges(unique.begin(), unique.end());
+    for (size_t k = 0; k < f.size(); ++k) uses[{std::min(f[k], f[(k + 1) % f.size()]), std::max(f[k], f[(k + 1) % f.size()])}]++;
+  std::vector<std::array<int, 2>> edges;
+  for (const auto& [e, n] : uses)
+    if (n > 1 || (T.point_supported[size_t(e[0])] && T.point_supported[size_t(e[1])])) edges.push_back(e);
   if (planar) {
     const JointAxesResult ja = joint_axes(T.points, T.normals, edges);
     T.axes = ja.axes;
     T.metrics.joint_axis_deviation_deg = ja.max_deviation_deg;
     T.metrics.joint_lean_deg = ja.max_lean_deg;
+    T.metrics.joint_lean_p95_deg = ja.p95_lean_deg;
   } else {
     T.axes = T.normals;
   }

@@ -46,10 +46,12 @@ struct TessellationMetrics {
   double volume_sum = 0.0, shell_volume = 0.0;  ///< Σ block volumes; area(S) × t
   double min_radius_of_curvature = 0.0;
   /// Joint planarity: twist of each side quad (distance of a corner from the plane of the
-  /// other three) over t, max and 95th percentile over the pattern edges; largest angle between
-  /// a joint axis and its normal [deg]; largest lean of a joint plane away from the plane of its
-  /// edge and mean normal [deg] (joint_axes.h).
-  double joint_twist_max = 0.0, joint_twist_p95 = 0.0, joint_axis_deviation_deg = 0.0, joint_lean_deg = 0.0;
+  /// other three) over t, max and 95th percentile over the joints (pattern edges shared by two
+  /// blocks or against an abutment; free faces on open edges are not joints and may twist);
+  /// largest angle between a joint axis and its normal [deg]; lean of a joint plane away from
+  /// the plane of its edge and mean normal, max and 95th percentile [deg] (joint_axes.h).
+  double joint_twist_max = 0.0, joint_twist_p95 = 0.0, joint_axis_deviation_deg = 0.0, joint_lean_deg = 0.0,
+         joint_lean_p95_deg = 0.0;
   double time_joint_axes_s = 0.0;
   double time_quad_mesh_s = 0.0, time_pattern_s = 0.0, time_solids_s = 0.0, time_total_s = 0.0;
 };

@@ -315,6 +315,24 @@ TEST(Verify, TargetSceneGetsBothStaticVerdictsOnItsGeneratedBlocks) {
   EXPECT_FALSE(fs::exists(twisted));
 }
 
+// Stairs (b), the model the paper 3D-printed and showed standing: the independent
+// contact model (twisted joints as planar triangles) has it stand at μ = 0.3 and fall at 0.2, and
+// Bullet stands at 0.8. Ours fell at the first gravity step until the friction fixed point stopped
+// making contacts frictionless in its intermediate passes (ContactOptions::friction_continuation).
+TEST(Verify, StairsBottomStandsInTheContactModelAsPrinted) {
+  const fs::path out = fresh_dir("verify-stairs-b");
+  const RunResult r = run("verify " + masonry::test::scene_path("stairs_bottom.json") + " --out " + out.string() + " -q");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto rep = nlohmann::json::parse(slurp(out / "report.json"));
+  const auto& st = rep["static"];
+  EXPECT_TRUE(rep["contact_stands"].get<bool>()) << st["contact"]["status"] << " " << st["contact"]["first_moving_blocks"];
+  EXPECT_EQ(st["contact_reversed_gravity"]["status"], "collapses");
+  EXPECT_LT(st["contact"]["max_displacement_rel"].get<double>(), 5e-3);
+  ASSERT_TRUE(st["min_friction"].is_number());
+  EXPECT_GT(st["min_friction"].get<double>(), 0.2);
+  EXPECT_LE(st["min_friction"].get<double>(), 0.8);
+}
+
 TEST(Run, AssemblySceneGivesBothVerdicts) {
   const fs::path out = fresh_dir("run-arch");
   const RunResult r = run("run " + masonry::test::scene_path("arch.json") + " --out " + out.string() +

@@ -519,19 +519,33 @@ TEST(ShellBlocks, EveryBundledTargetSceneGivesValidNonOverlappingBlocks) {
         ++pairs;
       }
     EXPECT_GT(pairs, 10) << name;
-    // planar joints, measured on the solids themselves: every side quad's fourth corner lies in
-    // the plane of the other three (the paper's normals twist them by up to 0.35 t)
+    // planar joints, measured on the solids themselves: every side quad that is a joint (shared
+    // by two blocks, or against an abutment: both ends supported) has its fourth corner in the
+    // plane of the other three (the paper's normals twist them by up to 0.35 t); free faces on
+    // open edges touch nothing and are left free
+    std::map<std::pair<int, int>, int> uses;
+    for (const auto& inf : t.info)
+      for (size_t i = 0; i < inf.polygon.size(); ++i) {
+        const int u = inf.polygon[i], v = inf.polygon[(i + 1) % inf.polygon.size()];
+        uses[{std::min(u, v), std::max(u, v)}]++;
+      }
     double twist = 0;
+    int joints = 0;
     for (size_t b = 0; b < t.solids.size(); ++b) {
       const int k = t.layout[b].corners;
       const auto& V = t.solids[b].vertices;
+      const auto& poly = t.info[b].polygon;
       for (int i = 0; i < k; ++i) {
         const int j = (i + 1) % k;
+        const int u = poly[size_t(i)], v = poly[size_t(j)];
+        if (uses[{std::min(u, v), std::max(u, v)}] < 2 && !(t.point_supported[size_t(u)] && t.point_supported[size_t(v)])) continue;
+        ++joints;
         const Eigen::Vector3d bi = V.row(k + i), bj = V.row(k + j), tj = V.row(j), ti = V.row(i);
         const Eigen::Vector3d n = (bj - bi).cross(tj - bi).normalized();
         twist = std::max(twist, std::abs(n.dot(ti - bi)) / o.thickness);
       }
     }
+    EXPECT_GT(joints, int(t.solids.size())) << name;
     EXPECT_LT(twist, 1e-9) << name;
     EXPECT_NEAR(t.metrics.joint_twist_max, twist, 1e-9) << name;
     std::printf("%-22s %d blocks, %d hexagons, volume ratio %.4f, chain %d (quads %d), joint twist %.2g t, axes off normals <= %.1f deg\n", name, t.metrics.blocks,
