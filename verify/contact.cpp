@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numeric>
+#include <random>
 
 #include "generator/core/errors.h"
 
@@ -26,6 +27,7 @@ struct ContactPoint {
   Eigen::Vector3d n, t1, t2;           // normal from b into a, tangents
   double kn = 0, kt = 0;               // [N/m]
   Mat36 Ba, Bb;                        // relative displacement δ = Ba x_a − Bb x_b
+  double gap0 = 0;                     // full opening [m] (ContactOptions::joint_gap), scaled by the gap phase
 };
 
 // Displacement of point p of a block with centroid c: u + θ × (p − c), with the rotation scaled
@@ -67,6 +69,7 @@ Model build_model(const gen::BlockAssembly& as, const std::vector<Interface>& if
   if (as.friction < 0) throw InvalidInput("friction must be >= 0");
   if (std::none_of(ifs.begin(), ifs.end(), [](const Interface& f) { return f.b < 0; }))
     throw InvalidInput("no block touches a support: nothing can carry the weight");
+  if (!(o.joint_gap >= 0) || !std::isfinite(o.joint_gap)) throw InvalidInput("contact options: joint_gap must be >= 0 and finite");
   if (!(o.compliance > 0) || !(o.shear_ratio > 0) || o.gravity_steps < 1)
     throw InvalidInput("contact options: compliance and shear_ratio must be > 0, gravity_steps >= 1");
   Model m;
@@ -85,8 +88,11 @@ Model build_model(const gen::BlockAssembly& as, const std::vector<Interface>& if
   }
   m.w_mean = m.total / m.nb;
   const double k_area = as.density_kg_m3 * kGravity / o.compliance;  // [Pa/m]
+  std::mt19937_64 rng(o.gap_seed);
   for (const Interface& f : ifs) {
     const std::vector<double> A = vertex_areas(f);
+    // one gap per interface, uniform in [0, joint_gap): the joint stays planar, only short of contact
+    const double joint_gap = o.joint_gap > 0 ? o.joint_gap * double(rng() >> 11) * 0x1.0p-53 : 0.0;
     for (size_t k = 0; k < f.polygon.size(); ++k) {
       ContactPoint c;
       c.a = f.a, c.b = f.b;
@@ -95,6 +101,7 @@ Model build_model(const gen::BlockAssembly& as, const std::vector<Interface>& if
       c.kt = o.shear_ratio * c.kn;
       c.Ba = point_map(f.polygon[k], m.centroid[size_t(f.a)], m.L);
       c.Bb = f.b >= 0 ? point_map(f.polygon[k], m.centroid[size_t(f.b)], m.L) : Mat36::Zero();
+      c.gap0 = joint_gap;
       m.radius[size_t(f.a)] = std::max(m.radius[size_t(f.a)], (f.polygon[k] - m.centroid[size_t(f.a)]).norm());
       if (f.b >= 0) m.radius[size_t(f.b)] = std::max(m.radius[size_t(f.b)], (f.polygon[k] - m.centroid[size_t(f.b)]).norm());
       if (c.kn > 0) m.pts.push_back(c);
@@ -141,7 +148,7 @@ class Solver {
   }
 
   double normal_force(const ContactPoint& c, const Eigen::VectorXd& x) const {
-    return c.kn * std::max(-c.n.dot(relative(c, x)), 0.0);
+    return c.kn * std::max(-(gap_scale_ * c.gap0 + c.n.dot(relative(c, x))), 0.0);
   }
 
   // Energy and gradient at x (Hessian into H_ when asked).
@@ -156,7 +163,7 @@ class Solver {
       const Eigen::Vector3d d = relative(c, x);
       Eigen::Vector3d g = Eigen::Vector3d::Zero();
       Eigen::Matrix3d K = Eigen::Matrix3d::Zero();
-      const double gap = c.n.dot(d);
+      const double gap = gap_scale_ * c.gap0 + c.n.dot(d);
       if (gap < 0) {
         e.energy += 0.5 * c.kn * gap * gap;
         g += c.kn * gap * c.n;
@@ -214,7 +221,7 @@ class Solver {
       // still descends, until a mechanism runs away), then regula falsi (Illinois) to |φ'| ≤
       // 0.1 |φ'(0)|. Where Π is linear along dx (slipping contacts) no Newton step length is right.
       auto dphi = [&](double a) { return evaluate(x + a * dx, F, slip, Y, false).grad.dot(dx); };
-      const double runaway = o_.collapse_displacement * o_.compliance * m_.L;
+      const double runaway = runaway_displacement();
       double a_lo = 0, d_lo = slope, a_hi = 1.0, d_hi = dphi(1.0);
       while (d_hi < 0 && max_displacement(x + a_hi * dx) <= runaway) a_lo = a_hi, d_lo = d_hi, a_hi *= 4, d_hi = dphi(a_hi);
       double alpha = a_hi;
@@ -237,7 +244,7 @@ class Solver {
       }
       const Eigen::VectorXd xn = x + alpha * dx;
       x = xn;
-      if (max_displacement(x) > o_.collapse_displacement * o_.compliance * m_.L) return Outcome::Runaway;
+      if (max_displacement(x) > runaway_displacement()) return Outcome::Runaway;
     }
     const double g = gradient_units(evaluate(x, F, slip, Y, false).grad);
     if (g <= factor) return Outcome::Converged;
@@ -302,6 +309,14 @@ class Solver {
     return Outcome::NotConverged;
   }
 
+  // Displacement past which a step counts as running away: collapse_displacement elastic
+  // scales, or with joint gaps (settlements proportional to the gap, not to the compliance) the
+  // end of small-displacement kinematics, gap_settlement_limit × L.
+  double runaway_displacement() const {
+    const double elastic = o_.collapse_displacement * o_.compliance * m_.L;
+    return o_.joint_gap > 0 && gap_scale_ > 0 ? std::max(elastic, o_.gap_settlement_limit * m_.L) : elastic;
+  }
+
   // Largest displacement of a point of block i's contacts: translation + rotation × radius.
   double block_motion(const Eigen::VectorXd& x, int i) const {
     return x.segment<3>(6 * i).norm() + x.segment<3>(6 * i + 3).norm() / m_.L * m_.radius[size_t(i)];
@@ -340,7 +355,7 @@ class Solver {
     for (size_t k = 0; k < m_.pts.size(); ++k) {
       const ContactPoint& c = m_.pts[k];
       const Eigen::Vector3d d = relative(c, s.x);
-      const double fn = c.kn * std::max(-c.n.dot(d), 0.0);
+      const double fn = c.kn * std::max(-(gap_scale_ * c.gap0 + c.n.dot(d)), 0.0);
       if (fn <= 0) {
         ++open;
         continue;
@@ -349,6 +364,9 @@ class Solver {
       sliding += c.kt * z.norm() >= m_.mu * fn * (1 - 1e-6);
     }
   }
+
+  // Fraction of the joint gaps open now (the gap phase ramps it from 0 to 1).
+  void set_gap_scale(double s) { gap_scale_ = s; }
 
   int newton_iterations = 0, factorizations = 0;
   std::string failure;  // why the last step did not converge
@@ -421,6 +439,7 @@ class Solver {
 
   const Model& m_;
   const ContactOptions& o_;
+  double gap_scale_ = 0.0;
   std::vector<int> diag_;
   int pair_first_ = 0;
   std::vector<Mat66> blocks_;
@@ -489,10 +508,19 @@ ContactResult solve_contact(const gen::BlockAssembly& as, const std::vector<Inte
   const PathEnd g = follow(S, st, 1.0, dg, [&](double s) { return S.load(s, LoadPattern::None, -1, 0.0); },
                            [&](double) { return dg / 32; }, o, "gravity", 1 << 20);
   res.gravity_reached = g.reached;
-  res.status = g.failed == Solver::Outcome::Converged ? "stands" : g.failed == Solver::Outcome::Runaway ? "collapses" : "not_converged";
-  if (g.failed == Solver::Outcome::NotConverged) res.diagnostic = g.failure;
+  PathEnd end = g;
+  if (g.failed == Solver::Outcome::Converged && o.joint_gap > 0) {
+    // imperfect fit: the joints of the standing structure open to their gaps in steps
+    const PathEnd gp = follow(S, st, 1.0, 1.0 / 8, [&](double s) { S.set_gap_scale(s); return S.load(1.0, LoadPattern::None, -1, 0.0); },
+                              [&](double) { return 1.0 / 256; }, o, "gaps", 1 << 20);
+    res.gap_reached = gp.reached;
+    S.set_gap_scale(gp.reached);
+    end = gp;
+  }
+  res.status = end.failed == Solver::Outcome::Converged ? "stands" : end.failed == Solver::Outcome::Runaway ? "collapses" : "not_converged";
+  if (end.failed == Solver::Outcome::NotConverged) res.diagnostic = end.failure;
   res.stands = res.status == "stands";
-  res.first_moving = S.most_moving(res.stands ? st.x : g.motion, 8);
+  res.first_moving = S.most_moving(res.stands ? st.x : end.motion, 8);
   res.max_displacement_m = S.max_displacement(st.x);
   res.max_displacement_rel = res.max_displacement_m / m.L;
   S.census(st, res.open_contacts, res.sliding_contacts);

@@ -33,6 +33,19 @@ struct ContactOptions {
   /// about compliance × L.
   double compliance = 1e-6;
   double shear_ratio = 0.5;             ///< k_t / k_n
+  /// Imperfect fit: every interface gets a gap drawn uniformly in [0, joint_gap) [m] (seeded by
+  /// gap_seed; 0: joints that fit exactly), the same at all its points (a planar joint short of
+  /// contact, as between parts printed undersize). Once the exact fit stands under full gravity,
+  /// the gaps open in steps and the blocks settle until their joints bear again;
+  /// ContactResult::gap_reached is the fraction of joint_gap at which it still stands. (Gaps open
+  /// from the start left every contact frictionless in the first passes, with no normal force
+  /// yet.) Settlements are proportional to the gap once it dominates the elastic closure (the
+  /// 20-voussoir arch at t/R = 0.15: 8–10 × the gap), so one beyond gap_settlement_limit × L
+  /// counts as a collapse — where small-displacement kinematics stop meaning anything. Not yet
+  /// usable on generated shells: notes/static-verdicts.md, "Joint gaps".
+  double joint_gap = 0.0;
+  unsigned gap_seed = 1;
+  double gap_settlement_limit = 0.05;
   int gravity_steps = 8;                ///< gravity ramp in steps of 1/N (halved down to 1/(32 N) before a failure counts)
   double gravity_sign = 1.0;            ///< −1: gravity reversed (a sanity check: must not stand)
   /// Collapse when a block's displacement exceeds this × compliance × L (a mechanism runs away by
@@ -63,6 +76,7 @@ struct ContactResult {
   std::string diagnostic;               ///< not_converged: which iteration stopped, with its figures
   bool stands = false;
   double gravity_reached = 0.0;         ///< fraction of gravity at the last converged step
+  double gap_reached = 0.0;             ///< fraction of ContactOptions::joint_gap open at the last converged step
   double max_displacement_m = 0.0;      ///< at the last converged state
   double max_displacement_rel = 0.0;    ///< over the characteristic length
   /// Blocks moving most in the failing (or last) step, largest first (up to 8).

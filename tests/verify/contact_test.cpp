@@ -4,7 +4,7 @@
 // thickness (t/R = 0.1075), gravity reversed never stands, forces independent of the contact
 // stiffness (displacements inversely proportional to it), and with friction out of play the
 // point-load factor of the arch agrees with the rigid-block LP (both are the no-tension limit
-// load, Heyman's theorems).
+// load, Heyman's theorems); joint gaps settle the blocks without changing those laws.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -112,6 +112,40 @@ TEST(Contact, ArchPointLoadAgreesWithTheLimitAnalysisLp) {
   EXPECT_FALSE(c.collapse_blocks.empty());
 }
 
+// Imperfect fit: joints that start open by up to a seeded random gap. The blocks settle by at
+// most the gap before their joints bear, the friction angle stays Coulomb's, the same seed gives
+// the same state, and gravity reversed still cannot stand.
+TEST(Contact, JointGapsSettleTheBlocksWithoutChangingTheLaws) {
+  const double mu = 0.6, tc = std::atan(mu) * 180 / M_PI;
+  sim::InclineParams p;
+  p.angle_deg = tc - 0.3;
+  const auto incline = sim::make_incline(p, mu);
+  ContactOptions gap;
+  gap.joint_gap = 1e-3 * incline.characteristic_length_m;
+  const ContactResult exact = run(incline), loose = run(incline, LoadPattern::None, -1, gap);
+  ASSERT_TRUE(exact.stands);
+  ASSERT_TRUE(loose.stands) << loose.status << " " << loose.diagnostic;
+  EXPECT_GT(loose.max_displacement_m, 10 * exact.max_displacement_m) << "the block settles onto its joints";
+  EXPECT_LT(loose.max_displacement_m, gap.joint_gap + 10 * exact.max_displacement_m);
+  EXPECT_EQ(run(incline, LoadPattern::None, -1, gap).max_displacement_m, loose.max_displacement_m) << "seeded";
+  ContactOptions other = gap;
+  other.gap_seed = 2;
+  EXPECT_NE(run(incline, LoadPattern::None, -1, other).max_displacement_m, loose.max_displacement_m);
+  p.angle_deg = tc + 0.3;
+  EXPECT_EQ(run(sim::make_incline(p, mu), LoadPattern::None, -1, gap).status, "collapses");
+  // the arch well above its minimum thickness stands on imperfect joints, and never upside down
+  sim::ArchParams a;
+  a.thickness = 0.15;
+  const auto arch = sim::make_arch(a);
+  ContactOptions agap;
+  agap.joint_gap = 1e-4 * arch.characteristic_length_m;
+  const ContactResult g = run(arch, LoadPattern::None, -1, agap);
+  EXPECT_TRUE(g.stands) << g.status << " " << g.diagnostic;
+  EXPECT_LT(g.max_displacement_rel, 1e-2);
+  agap.gravity_sign = -1;
+  EXPECT_EQ(run(arch, LoadPattern::None, -1, agap).status, "collapses");
+}
+
 TEST(Contact, BadInput) {
   sim::ArchParams p;
   const auto a = sim::make_arch(p);
@@ -119,6 +153,9 @@ TEST(Contact, BadInput) {
   ContactOptions bad;
   bad.compliance = 0;
   EXPECT_THROW(solve_contact(a, find_interfaces(a), LoadPattern::None, -1, bad), std::invalid_argument);
+  ContactOptions negative;
+  negative.joint_gap = -1e-3;
+  EXPECT_THROW(solve_contact(a, find_interfaces(a), LoadPattern::None, -1, negative), std::invalid_argument);
 }
 
 }  // namespace
