@@ -41,8 +41,9 @@ struct ContactOptions {
   /// from the start left every contact frictionless in the first passes, with no normal force
   /// yet.) Settlements are proportional to the gap once it dominates the elastic closure (the
   /// 20-voussoir arch at t/R = 0.15: 8–10 × the gap), so one beyond gap_settlement_limit × L
-  /// counts as a collapse — where small-displacement kinematics stop meaning anything. Not yet
-  /// usable on generated shells: notes/static-verdicts.md, "Joint gaps".
+  /// counts as a collapse — where small-displacement kinematics stop meaning anything. On
+  /// generated shells the gap that stands scales with `compliance` (a few joint closures at most:
+  /// notes/static-verdicts.md, "Joint gaps"), so it needs a compliance measured for the material.
   double joint_gap = 0.0;
   unsigned gap_seed = 1;
   double gap_settlement_limit = 0.05;
