@@ -13,8 +13,11 @@ namespace masonry::sim {
 
 struct ShellPhysicsOptions {
   /// A block's own convex hull is used when every vertex lies inside each of its joint planes
-  /// within this fraction of the thickness; otherwise it collides as convex pieces.
-  double piece_tolerance = 0.01;
+  /// within this fraction of the thickness; otherwise it collides as convex pieces. The hull
+  /// reaches into a neighbour by up to this much, and Bullet pushes the overlap apart at the
+  /// first step: 1 % of t (0.8 mm at t = 8 cm) gave start-up pushes of 0.03 mm on Stairs (b),
+  /// 1e-4 (8 µm) gives 0.0016 mm (goal 0.01 mm) for 14 % more Bullet time (74 compounds, was 65).
+  double piece_tolerance = 1e-4;
   /// Abutment depth behind a supported boundary face, in thicknesses.
   double abutment_depth = 1.0;
   /// Abutments stop this fraction of the face short of each end: at a convex corner of the
