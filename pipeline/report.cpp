@@ -203,6 +203,10 @@ Json tessellation_report(const BlocksStage& b) {
               {"joint_axis_deviation_deg", m.joint_axis_deviation_deg},
               {"joint_lean_deg", m.joint_lean_deg},
               {"joint_lean_p95_deg", m.joint_lean_p95_deg},
+              {"interior_blocks", m.interior_blocks},
+              {"interior_hexagons", m.interior_hexagons},
+              {"interior_area_max_over_median", m.interior_area_max_over_median},
+              {"interior_area_min_over_median", m.interior_area_min_over_median},
               {"supports", b.abutments.size()},
               {"print_scale", b.export_options.print_scale},
               {"timings", {{"quad_mesh_s", m.time_quad_mesh_s}, {"pattern_s", m.time_pattern_s}, {"joint_axes_s", m.time_joint_axes_s}, {"solids_s", m.time_solids_s}}}};

@@ -1,5 +1,7 @@
 #include "generator/blocks/tessellation.h"
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <array>
 #include <map>
@@ -169,11 +171,38 @@ void joint_axes_of(ShellBlocks& T, const std::vector<std::vector<int>>& blocks, 
   T.metrics.time_joint_axes_s = since(t0);
 }
 
-void count_blocks(TessellationMetrics& m, const std::vector<std::vector<int>>& blocks) {
+void count_blocks(TessellationMetrics& m, const std::vector<std::vector<int>>& blocks, const Eigen::MatrixX3d& points) {
   m.blocks = int(blocks.size());
   for (const auto& f : blocks) {
     m.block_degree_histogram[int(f.size())]++;
     m.hexagons += f.size() == 6;
+  }
+  // interior blocks (no boundary edge): hexagon share and area spread
+  std::map<std::array<int, 2>, int> uses;
+  for (const auto& f : blocks)
+    for (size_t k = 0; k < f.size(); ++k) uses[{std::min(f[k], f[(k + 1) % f.size()]), std::max(f[k], f[(k + 1) % f.size()])}]++;
+  std::vector<double> areas;
+  for (const auto& f : blocks) {
+    bool interior = true;
+    for (size_t k = 0; k < f.size() && interior; ++k)
+      interior = uses[{std::min(f[k], f[(k + 1) % f.size()]), std::max(f[k], f[(k + 1) % f.size()])}] > 1;
+    if (!interior) continue;
+    ++m.interior_blocks;
+    m.interior_hexagons += f.size() == 6;
+    Eigen::Vector3d c = Eigen::Vector3d::Zero(), twice = Eigen::Vector3d::Zero();
+    for (int v : f) c += points.row(v).transpose();
+    c /= double(f.size());
+    for (size_t k = 0; k < f.size(); ++k) {
+      const Eigen::Vector3d a = points.row(f[k]).transpose() - c, b = points.row(f[(k + 1) % f.size()]).transpose() - c;
+      twice += a.cross(b);
+    }
+    areas.push_back(0.5 * twice.norm());
+  }
+  if (!areas.empty()) {
+    std::sort(areas.begin(), areas.end());
+    const double median = areas[areas.size() / 2];
+    m.interior_area_max_over_median = areas.back() / median;
+    m.interior_area_min_over_median = areas.front() / median;
   }
 }
 
@@ -198,7 +227,7 @@ ShellBlocks tessellate(const Domain& domain, const HeightField& surface, const s
   const std::vector<double> score = edge_scores(q.form.vertices, me.edges, F.dir);
   // --- the staggered pattern and its blocks -------------------------------------------------
   const std::vector<std::vector<int>> blocks = block_pattern(T, me, score, F.dir, o);
-  count_blocks(T.metrics, blocks);
+  count_blocks(T.metrics, blocks, T.points);
   joint_axes_of(T, blocks, o.planar_joints);
   T.info = block_info(T.points, T.normals, T.axes, T.point_supported, blocks, me.on_open, F.any_open, o.thickness);
   T.open_edge_points = open_edge_points(T.point_supported, blocks, me.on_open);

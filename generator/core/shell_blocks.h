@@ -42,6 +42,11 @@ struct TessellationMetrics {
   int nonconvex_split = 0;      ///< blocks not convex in plan, split into convex pieces
   int max_sliding_chain_quads = 0;  ///< the same on Q before staggering (for comparison)
   int non_convex_blocks = 0;
+  /// Pattern quality (issue 18's goals: ≥ 85 % hexagons among interior blocks, areas within a
+  /// factor 2.5 of the median): interior = no edge on the boundary of the pattern; areas of the
+  /// lifted block polygons over the median of the interior blocks' (largest and smallest).
+  int interior_blocks = 0, interior_hexagons = 0;
+  double interior_area_max_over_median = 0.0, interior_area_min_over_median = 0.0;
   int invalid_solids = 0;
   double volume_sum = 0.0, shell_volume = 0.0;  ///< Σ block volumes; area(S) × t
   double min_radius_of_curvature = 0.0;

@@ -546,10 +546,17 @@ TEST(ShellBlocks, EveryBundledTargetSceneGivesValidNonOverlappingBlocks) {
       }
     }
     EXPECT_GT(joints, int(t.solids.size())) << name;
+    // pattern metrics: interior blocks are those without a boundary edge; areas over their median
+    EXPECT_GT(t.metrics.interior_blocks, 0) << name;
+    EXPECT_LE(t.metrics.interior_hexagons, std::min(t.metrics.interior_blocks, t.metrics.hexagons)) << name;
+    EXPECT_GE(t.metrics.interior_area_max_over_median, 1.0) << name;
+    EXPECT_GT(t.metrics.interior_area_min_over_median, 0.0) << name;
+    EXPECT_LE(t.metrics.interior_area_min_over_median, 1.0) << name;
     EXPECT_LT(twist, 1e-9) << name;
     EXPECT_NEAR(t.metrics.joint_twist_max, twist, 1e-9) << name;
-    std::printf("%-22s %d blocks, %d hexagons, volume ratio %.4f, chain %d (quads %d), joint twist %.2g t, axes off normals <= %.1f deg\n", name, t.metrics.blocks,
-                t.metrics.hexagons, t.metrics.volume_sum / t.metrics.shell_volume, t.metrics.max_sliding_chain,
+    std::printf("%-22s %d blocks, %d hexagons (interior %d of %d, areas %.2f-%.2f x median), volume ratio %.4f, chain %d (quads %d), joint twist %.2g t, axes off normals <= %.1f deg\n", name, t.metrics.blocks,
+                t.metrics.hexagons, t.metrics.interior_hexagons, t.metrics.interior_blocks, t.metrics.interior_area_min_over_median,
+                t.metrics.interior_area_max_over_median, t.metrics.volume_sum / t.metrics.shell_volume, t.metrics.max_sliding_chain,
                 t.metrics.max_sliding_chain_quads, twist, t.metrics.joint_axis_deviation_deg);
   }
 }
