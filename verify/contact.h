@@ -40,7 +40,7 @@ struct ContactOptions {
   /// ContactResult::gap_reached is the fraction of joint_gap at which it still stands. (Gaps open
   /// from the start left every contact frictionless in the first passes, with no normal force
   /// yet.) Settlements are proportional to the gap once it dominates the elastic closure (the
-  /// 20-voussoir arch at t/R = 0.15: 8–10 × the gap), so one beyond gap_settlement_limit × L
+  /// 20-voussoir arch at t/R = 0.15: 7.5 × the gap), so one beyond gap_settlement_limit × L
   /// counts as a collapse — where small-displacement kinematics stop meaning anything. On
   /// generated shells the gap that stands scales with `compliance` (a few joint closures at most:
   /// notes/static-verdicts.md, "Joint gaps"), so it needs a compliance measured for the material.
