@@ -137,16 +137,22 @@ std::vector<std::vector<int>> block_pattern(ShellBlocks& T, const MeshEdges& me,
   return blocks;
 }
 
+// Undirected pattern edge (i < j) → number of blocks whose polygon has it (1: boundary).
+using EdgeUses = std::map<std::array<int, 2>, int>;
+EdgeUses edge_uses(const std::vector<std::vector<int>>& blocks) {
+  EdgeUses uses;
+  for (const auto& f : blocks)
+    for (size_t k = 0; k < f.size(); ++k) uses[{std::min(f[k], f[(k + 1) % f.size()]), std::max(f[k], f[(k + 1) % f.size()])}]++;
+  return uses;
+}
+
 // The joint axes of the pattern (planar side faces) or the normals, and the twist of every side
 // quad over t.
-void joint_axes_of(ShellBlocks& T, const std::vector<std::vector<int>>& blocks, bool planar) {
+void joint_axes_of(ShellBlocks& T, const EdgeUses& uses, bool planar) {
   const auto t0 = Clock::now();
   // The joints: pattern edges shared by two blocks, and boundary edges supported at both ends
   // (faces against an abutment). A free face on an open edge touches nothing: it need not be
   // planar, and constraining it would tilt the axes of the open edge (see joint_axes.h).
-  std::map<std::array<int, 2>, int> uses;
-  for (const auto& f : blocks)
-    for (size_t k = 0; k < f.size(); ++k) uses[{std::min(f[k], f[(k + 1) % f.size()]), std::max(f[k], f[(k + 1) % f.size()])}]++;
   std::vector<std::array<int, 2>> edges;
   for (const auto& [e, n] : uses)
     if (n > 1 || (T.point_supported[size_t(e[0])] && T.point_supported[size_t(e[1])])) edges.push_back(e);
@@ -171,21 +177,19 @@ void joint_axes_of(ShellBlocks& T, const std::vector<std::vector<int>>& blocks, 
   T.metrics.time_joint_axes_s = since(t0);
 }
 
-void count_blocks(TessellationMetrics& m, const std::vector<std::vector<int>>& blocks, const Eigen::MatrixX3d& points) {
+void count_blocks(TessellationMetrics& m, const std::vector<std::vector<int>>& blocks, const EdgeUses& uses,
+                  const Eigen::MatrixX3d& points) {
   m.blocks = int(blocks.size());
   for (const auto& f : blocks) {
     m.block_degree_histogram[int(f.size())]++;
     m.hexagons += f.size() == 6;
   }
   // interior blocks (no boundary edge): hexagon share and area spread
-  std::map<std::array<int, 2>, int> uses;
-  for (const auto& f : blocks)
-    for (size_t k = 0; k < f.size(); ++k) uses[{std::min(f[k], f[(k + 1) % f.size()]), std::max(f[k], f[(k + 1) % f.size()])}]++;
   std::vector<double> areas;
   for (const auto& f : blocks) {
     bool interior = true;
     for (size_t k = 0; k < f.size() && interior; ++k)
-      interior = uses[{std::min(f[k], f[(k + 1) % f.size()]), std::max(f[k], f[(k + 1) % f.size()])}] > 1;
+      interior = uses.at({std::min(f[k], f[(k + 1) % f.size()]), std::max(f[k], f[(k + 1) % f.size()])}) > 1;
     if (!interior) continue;
     ++m.interior_blocks;
     m.interior_hexagons += f.size() == 6;
@@ -227,8 +231,9 @@ ShellBlocks tessellate(const Domain& domain, const HeightField& surface, const s
   const std::vector<double> score = edge_scores(q.form.vertices, me.edges, F.dir);
   // --- the staggered pattern and its blocks -------------------------------------------------
   const std::vector<std::vector<int>> blocks = block_pattern(T, me, score, F.dir, o);
-  count_blocks(T.metrics, blocks, T.points);
-  joint_axes_of(T, blocks, o.planar_joints);
+  const EdgeUses uses = edge_uses(blocks);
+  count_blocks(T.metrics, blocks, uses, T.points);
+  joint_axes_of(T, uses, o.planar_joints);
   T.info = block_info(T.points, T.normals, T.axes, T.point_supported, blocks, me.on_open, F.any_open, o.thickness);
   T.open_edge_points = open_edge_points(T.point_supported, blocks, me.on_open);
   T.metrics.time_pattern_s = since(tp);
