@@ -1,6 +1,8 @@
 // Table 1 of the paper, line by line: runs the whole job (pipeline::run_target, as `masonry run`) on each of the paper's scenes and
 // writes OUT/table1.md and OUT/table1.json (one row per scene: `name`, the report.json keys,
-// and the paper's figures under `paper`).
+// and the paper's figures under `paper`). Beside the paper's columns: the static verdicts of the
+// blocks (rigid-block LP feasible; quasi-static contact model stands, its point-load factor) and
+// Bullet's (stands after formwork removal, collapse load of the same block, T_sim).
 //
 //   bench_table1 MASONRY_BINARY SCENES_DIR OUT_DIR [--only NAME] [--set KEY=VALUE ...]
 #include <chrono>
@@ -51,6 +53,10 @@ std::string num(const Json& j, const char* key, const char* fmt) {
   return b;
 }
 
+std::string yes_no(const Json& j, const char* key) {
+  if (!j.contains(key) || !j[key].is_boolean()) return "—";
+  return j[key].get<bool>() ? "yes" : "**no**";
+}
 
 }  // namespace
 
@@ -75,8 +81,13 @@ int main(int argc, char** argv) {
      << "`pipeline::run_target`, i.e. `masonry run` (form diagram → best fit → blocks → Bullet formwork removal and point-load\n"
      << "collapse) on this machine (2 cores, one run each; timings are wall times of that run).\n"
      << "Paper: MATLAB + C++ on a 3.4 GHz i7 quad-core. Each cell: ours / paper.\n\n"
-     << "| Model | \\|E_U\\| | T_Γ+ [s] | T_bestfit [s] | T_tess [s] | #B | Err | d_H | fit status | stands | max displ. / span | collapse load / weight | T_sim [s] |\n"
-     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+     << "Static columns: `LP` = the rigid-block LP finds an equilibrium without tension (no certificate on its own:\n"
+     << "it admits locked-in forces); `contact` = the quasi-static contact model (compliant no-tension joints,\n"
+     << "Coulomb slip, gravity then the point load ramped) stands, and its load factor `λ_c` (a lower bound of\n"
+     << "the collapse load). Bullet columns: stands after formwork removal, max displacement, collapse load\n"
+     << "factor of the same block, simulation wall time.\n\n"
+     << "| Model | \\|E_U\\| | T_Γ+ [s] | T_bestfit [s] | T_tess [s] | #B | Err | d_H | fit status | LP | contact | λ_c | T_static [s] | Bullet stands | max displ. / span | collapse load / weight | T_sim [s] |\n"
+     << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& p : kPaper) {
     if (!only.empty() && only != p.name) continue;
     const fs::path scene = scenes / (std::string(p.name) + ".json");
@@ -127,15 +138,16 @@ int main(int argc, char** argv) {
        << pair("time_form_diagram_s", "%.2f", p.t_form) << " | " << pair("time_best_fit_s", "%.2f", p.t_fit) << " | "
        << pair("time_tessellation_s", "%.2f", p.t_tess) << " | " << pair("blocks", "%.0f", p.blocks) << " | "
        << pair("max_relative_residual", "%.1e", p.err) << " | " << pair("hausdorff", "%.4f", p.hausdorff) << " | " << status << " | "
-       << (rep.contains("stable") && rep["stable"].is_boolean() ? (rep["stable"].get<bool>() ? "yes" : "**no**") : "—") << " | "
+       << yes_no(rep, "static_equilibrium") << " | " << yes_no(rep, "contact_stands") << " | " << num(rep, "contact_load_factor", "%.3f")
+       << " | " << num(rep, "time_static_s", "%.1f") << " | " << yes_no(rep, "stable") << " | "
        << num(rep, "max_displacement", "%.2g") << " | " << num(rep, "collapse_load_factor", "%.3f") << " | "
        << num(rep, "time_simulation_s", "%.0f") << " |\n";
-    if (row.contains("error")) md << "|  | error: " << row["error"].get<std::string>() << " |||||||||||| \n";
+    if (row.contains("error")) md << "|  | error: " << row["error"].get<std::string>() << " |||||||||||||||| \n";
     rows.push_back(row);
   }
   // Goals of issue 7, evaluated on the rows.
   md << "\n## Goals\n\n";
-  int n = 0, err_ok = 0, dh_ok = 0, fast = 0, stands = 0;
+  int n = 0, err_ok = 0, dh_ok = 0, fast = 0, stands = 0, contact = 0, agree = 0, within10 = 0, both_finite = 0;
   for (const auto& r : rows) {
     if (!r.contains("max_relative_residual")) continue;
     ++n;
@@ -147,12 +159,23 @@ int main(int argc, char** argv) {
                    r["time_best_fit_s"].get<double>() * 20 <= p["time_best_fit_s"].get<double>() &&
                    r["time_tessellation_s"].get<double>() * 20 <= p["time_tessellation_s"].get<double>();
     fast += f;
-    stands += r.contains("stable") && r["stable"].is_boolean() && r["stable"].get<bool>();
+    const bool b = r.contains("stable") && r["stable"].is_boolean() && r["stable"].get<bool>();
+    const bool c = r.contains("contact_stands") && r["contact_stands"].is_boolean() && r["contact_stands"].get<bool>();
+    stands += b;
+    contact += c;
+    agree += r.contains("stable") && r["stable"].is_boolean() && r.contains("contact_stands") && r["contact_stands"].is_boolean() && b == c;
+    if (r.contains("contact_load_factor") && r["contact_load_factor"].is_number() && r.contains("collapse_load_factor") &&
+        r["collapse_load_factor"].is_number() && r["collapse_load_factor"].get<double>() > 0) {
+      ++both_finite;
+      within10 += std::abs(r["contact_load_factor"].get<double>() / r["collapse_load_factor"].get<double>() - 1) <= 0.10;
+    }
   }
   md << "- Err ≤ 1e-10: " << err_ok << " of " << n << " scenes\n"
      << "- d_H at or below the paper's: " << dh_ok << " of " << n << "\n"
      << "- every stage ≥ 20× faster than the paper: " << fast << " of " << n << "\n"
-     << "- stands after formwork removal: " << stands << " of " << n << "\n";
+     << "- stands after formwork removal (Bullet): " << stands << " of " << n << "\n"
+     << "- stands in the contact verdict: " << contact << " of " << n << "; contact and Bullet verdicts agree: " << agree << " of " << n << "\n"
+     << "- contact load factor within 10 % of Bullet's collapse load: " << within10 << " of " << both_finite << " where both are finite\n";
   for (const auto& r : rows)
     if (r["name"] == "teaser" && r.contains("time_form_diagram_s")) {
       const double t = r["time_form_diagram_s"].get<double>() + r["time_best_fit_s"].get<double>() + r["time_tessellation_s"].get<double>();

@@ -4,6 +4,7 @@
 #include <stb/stb_image_write.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -71,24 +72,93 @@ std::string encode_png(const Image& img) {
   return png;
 }
 
+namespace {
+
+void check_size(double w, double h, double max_pixels) {
+  if (w * h > max_pixels)
+    throw InvalidInput("has " + std::to_string(static_cast<long long>(w)) + " x " + std::to_string(static_cast<long long>(h)) +
+                       " pixels (at most " + std::to_string(static_cast<long long>(max_pixels)) + ")");
+  if (w < 2 || h < 2)
+    throw InvalidInput("must be at least 2 x 2 pixels (it has " + std::to_string(static_cast<long long>(w)) + " x " +
+                       std::to_string(static_cast<long long>(h)) + ")");
+}
+
+/// Binary PGM/PPM (P5, P6), read here rather than by stb_image 2.27 (Debian 12), which reads
+/// 16-bit samples in host byte order (PNM's are big-endian), ignores maxval, and converts a 16-bit
+/// PPM to grey with its 8-bit routine, returning half the buffer it claims (a heap overflow found
+/// by fuzz_heightmap). Samples are scaled by maxval; grey from RGB by stb's luma weights.
+GreyImage decode_pnm(const std::string& bytes, double max_pixels) {
+  size_t pos = 2;
+  auto integer = [&](const char* what) {
+    for (;;) {  // whitespace and comments before each header field
+      while (pos < bytes.size() && std::isspace(static_cast<unsigned char>(bytes[pos]))) ++pos;
+      if (pos < bytes.size() && bytes[pos] == '#') {
+        while (pos < bytes.size() && bytes[pos] != '\n' && bytes[pos] != '\r') ++pos;
+        continue;
+      }
+      break;
+    }
+    double v = 0;
+    const size_t start = pos;
+    while (pos < bytes.size() && std::isdigit(static_cast<unsigned char>(bytes[pos])) && v < 1e9) v = 10 * v + (bytes[pos++] - '0');
+    if (pos == start || v >= 1e9) throw InvalidInput(std::string("cannot be decoded: PNM header has no valid ") + what);
+    return v;
+  };
+  const int channels = bytes[1] == '5' ? 1 : 3;
+  const double w = integer("width"), h = integer("height");
+  check_size(w, h, max_pixels);
+  const double maxval = integer("maxval");
+  if (maxval < 1 || maxval > 65535) throw InvalidInput("cannot be decoded: PNM maxval must be in [1, 65535]");
+  if (pos >= bytes.size() || !std::isspace(static_cast<unsigned char>(bytes[pos])))
+    throw InvalidInput("cannot be decoded: PNM header does not end in a whitespace");
+  ++pos;
+  const size_t bps = maxval > 255 ? 2 : 1, n = static_cast<size_t>(w) * static_cast<size_t>(h);
+  if (bytes.size() - pos < n * size_t(channels) * bps)
+    throw InvalidInput("cannot be decoded: PNM raster is shorter than " + std::to_string(static_cast<long long>(w)) + " x " +
+                       std::to_string(static_cast<long long>(h)) + " pixels");
+  const auto* raster = reinterpret_cast<const unsigned char*>(bytes.data() + pos);
+  auto sample = [&](size_t k) {
+    const double v = bps == 1 ? raster[k] : 256.0 * raster[2 * k] + raster[2 * k + 1];
+    return std::min(v, maxval) / maxval;
+  };
+  GreyImage img;
+  img.width = static_cast<int>(w);
+  img.height = static_cast<int>(h);
+  img.pixels.resize(n);
+  for (size_t i = 0; i < n; ++i)
+    img.pixels[i] = channels == 1 ? sample(i) : (77.0 * sample(3 * i) + 150.0 * sample(3 * i + 1) + 29.0 * sample(3 * i + 2)) / 256.0;
+  return img;
+}
+
+}  // namespace
+
 GreyImage decode_grey_image(const std::string& bytes, double max_pixels) {
   if (bytes.size() > static_cast<size_t>(std::numeric_limits<int>::max())) throw InvalidInput("is larger than 2 GiB");
+  if (bytes.size() >= 2 && bytes[0] == 'P' && (bytes[1] == '5' || bytes[1] == '6')) return decode_pnm(bytes, max_pixels);
   const auto* data = reinterpret_cast<const unsigned char*>(bytes.data());
   const int n = static_cast<int>(bytes.size());
   int w = 0, h = 0, ch = 0;
   if (!stbi_info_from_memory(data, n, &w, &h, &ch))
     throw InvalidInput(std::string("cannot be decoded: ") + stbi_failure_reason());
-  if (double(w) * double(h) > max_pixels)
-    throw InvalidInput("has " + std::to_string(w) + " x " + std::to_string(h) + " pixels (at most " +
-                       std::to_string(static_cast<long long>(max_pixels)) + ")");
-  if (w < 2 || h < 2) throw InvalidInput("must be at least 2 x 2 pixels (it has " + std::to_string(w) + " x " + std::to_string(h) + ")");
-  unsigned short* px = stbi_load_16_from_memory(data, n, &w, &h, &ch, 1);
+  check_size(w, h, max_pixels);
+  // Loaded in its own channels (req_comp 0) and made grey here, by stb's luma weights (77, 150, 29)
+  // / 256; alpha is ignored. (stb's own channel conversion is what overflowed on 16-bit PPM.)
+  unsigned short* px = stbi_load_16_from_memory(data, n, &w, &h, &ch, 0);
   if (!px) throw InvalidInput(std::string("cannot be decoded: ") + stbi_failure_reason());
+  if (ch < 1 || ch > 4) {
+    stbi_image_free(px);
+    throw InvalidInput("has " + std::to_string(ch) + " channels (1 to 4 expected)");
+  }
   GreyImage img;
   img.width = w;
   img.height = h;
   img.pixels.resize(static_cast<size_t>(w) * static_cast<size_t>(h));
-  for (size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = px[i] / 65535.0;
+  const size_t c = static_cast<size_t>(ch);
+  for (size_t i = 0; i < img.pixels.size(); ++i) {
+    const unsigned short* p = px + c * i;
+    const double grey = c < 3 ? p[0] : (77.0 * p[0] + 150.0 * p[1] + 29.0 * p[2]) / 256.0;
+    img.pixels[i] = grey / 65535.0;
+  }
   stbi_image_free(px);
   return img;
 }

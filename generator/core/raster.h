@@ -35,7 +35,9 @@ struct GreyImage {
   int width = 0, height = 0;
   std::vector<double> pixels;
 };
-/// Decodes PNG, JPEG, BMP, TGA, PGM... (stb_image) to grey. The size is read from the header and
+/// Decodes PNG, JPEG, BMP, TGA, GIF, PSD, HDR (stb_image) and binary PGM/PPM (P5/P6, 8 or 16 bits,
+/// any maxval; read here because stb 2.27's PNM reader is wrong at 16 bits) to grey in [0, 1]
+/// (RGB by luma weights 0.30, 0.59, 0.11; alpha ignored). The size is read from the header and
 /// checked (at most `max_pixels`, at least 2 x 2) before anything is decoded: a small compressed
 /// file can hold a huge image. \throws InvalidInput with the reason ("has W x H pixels (at most
 /// N)", "must be at least 2 x 2 pixels", "cannot be decoded: <stb reason>").

@@ -288,6 +288,59 @@ TEST(Scene, HeightmapTargetIsScaledAndImpliesARectangle) {
   fs::remove_all(dir);
 }
 
+// decode_grey_image on the channel layouts a user's image arrives in. Oracle: grey by stb's luma
+// weights (77 R + 150 G + 29 B) / 256 of hand-written pixels, 8-bit values scaled by 257 to 16 bits.
+// The 16-bit colour PPM is the fuzz_heightmap find: stb 2.27 converted it to one channel with its
+// 8-bit routine and returned half the buffer it claimed (heap overflow under ASan); it also read
+// 16-bit PNM samples in host byte order and ignored maxval (the PGM rows fail with stb's reader).
+TEST(Scene, HeightmapsInColourAndSixteenBitsDecodeToTheirLuma) {
+  // 16-bit PPM (P6, maxval 65535, big-endian samples): 2 x 2 pixels red, green, blue, white
+  std::string ppm = "P6\n2 2\n65535\n";
+  const int rgb[4][3] = {{65535, 0, 0}, {0, 65535, 0}, {0, 0, 65535}, {65535, 65535, 65535}};
+  for (const auto& px : rgb)
+    for (int c = 0; c < 3; ++c) {
+      ppm += char(px[c] >> 8);
+      ppm += char(px[c] & 255);
+    }
+  const raster::GreyImage g = raster::decode_grey_image(ppm, 1e6);
+  ASSERT_EQ(g.width, 2);
+  ASSERT_EQ(g.height, 2);
+  ASSERT_EQ(g.pixels.size(), 4u);
+  EXPECT_NEAR(g.pixels[0], 77.0 / 256, 1e-9);
+  EXPECT_NEAR(g.pixels[1], 150.0 / 256, 1e-9);
+  EXPECT_NEAR(g.pixels[2], 29.0 / 256, 1e-9);
+  EXPECT_NEAR(g.pixels[3], 1.0, 1e-9);
+  // 16-bit grey PGM: the samples themselves
+  std::string pgm = "P5\n2 2\n65535\n";
+  for (int v : {0, 1000, 40000, 65535}) {
+    pgm += char(v >> 8);
+    pgm += char(v & 255);
+  }
+  const raster::GreyImage p = raster::decode_grey_image(pgm, 1e6);
+  ASSERT_EQ(p.pixels.size(), 4u);
+  EXPECT_NEAR(p.pixels[1], 1000.0 / 65535, 1e-12);
+  EXPECT_NEAR(p.pixels[2], 40000.0 / 65535, 1e-12);
+  // 8-bit PGM with maxval 100: samples scaled by maxval, not by 255
+  const raster::GreyImage m = raster::decode_grey_image(std::string("P5 # a comment\n2 2 100\n") + char(0) + char(25) + char(50) + char(100), 1e6);
+  ASSERT_EQ(m.pixels.size(), 4u);
+  EXPECT_NEAR(m.pixels[1], 0.25, 1e-12);
+  EXPECT_NEAR(m.pixels[3], 1.0, 1e-12);
+  // a raster shorter than its header says is refused, not read past
+  try {
+    (void)raster::decode_grey_image(std::string("P6\n2 2\n65535\n") + std::string(20, 'x'), 1e6);
+    ADD_FAILURE() << "short raster accepted";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("shorter"), std::string::npos) << e.what();
+  }
+  // 8-bit RGB PNG (our own encoder writes three channels): a pixel (200, 100, 50)
+  raster::Image img(3, 2, 0);
+  img.rgb[0] = 200, img.rgb[1] = 100, img.rgb[2] = 50;
+  const raster::GreyImage q = raster::decode_grey_image(raster::encode_png(img), 1e6);
+  ASSERT_EQ(q.pixels.size(), 6u);
+  EXPECT_NEAR(q.pixels[0], (77.0 * 200 + 150.0 * 100 + 29.0 * 50) / 256 / 255, 1e-9);
+  EXPECT_EQ(q.pixels[1], 0.0);
+}
+
 TEST(Scene, HausdorffRefineIsOptionalAndRanged) {
   auto j = minimal();
   EXPECT_FALSE(parse(j).hausdorff_refine.has_value());
