@@ -70,8 +70,10 @@ std::vector<int> two_colouring(const std::vector<std::vector<int>>& g, int& conf
 }
 
 // Removes first-colour interior edges, merging at most one removal per face and keeping every
-// merged block a simple polygon; fills out.faces, out.removed and out.kept.
+// merged block a simple polygon, then completes the pairs the colouring left; fills out.faces,
+// out.removed, out.kept and out.completed.
 void remove_first_colour(const std::vector<std::vector<int>>& faces, const std::vector<std::array<int, 2>>& edges,
+                         const std::vector<double>& score, const EdgeIds& eid,
                          const std::vector<std::vector<int>>& edge_faces, const std::vector<int>& colour,
                          const std::function<bool(const std::vector<int>&)>& accept, StaggerResult& out) {
   UnionFind uf(int(faces.size()));
@@ -79,6 +81,10 @@ void remove_first_colour(const std::vector<std::vector<int>>& faces, const std::
   for (size_t f = 0; f < faces.size(); ++f) members[f] = {int(f)};
   std::vector<int> removals_in_face(faces.size(), 0);
   std::set<std::pair<int, int>> removed;
+  // Two faces merge when the block has at most six corners (two quads into the paper's hexagon,
+  // or a triangle of Q with a quad or a pentagon): larger merges of Q's irregular faces give 7-
+  // and 8-gons of twice a block's area.
+  auto mergeable = [&](int fa, int fb) { return faces[size_t(fa)].size() + faces[size_t(fb)].size() <= 8; };
   for (int e = 0; e < int(edges.size()); ++e) {
     if (colour[size_t(e)] != 0) continue;
     if (edge_faces[size_t(e)].size() != 2) {
@@ -87,9 +93,7 @@ void remove_first_colour(const std::vector<std::vector<int>>& faces, const std::
     }
     const int fa = edge_faces[size_t(e)][0], fb = edge_faces[size_t(e)][1];
     const int ga = uf.find(fa), gb = uf.find(fb);
-    // Only two quads merge (into a hexagon): merging irregular faces gives concave blocks.
-    if (ga == gb || removals_in_face[size_t(fa)] || removals_in_face[size_t(fb)] || faces[size_t(fa)].size() != 4 ||
-        faces[size_t(fb)].size() != 4) {
+    if (ga == gb || removals_in_face[size_t(fa)] || removals_in_face[size_t(fb)] || !mergeable(fa, fb)) {
       ++out.kept;
       continue;
     }
@@ -107,6 +111,46 @@ void remove_first_colour(const std::vector<std::vector<int>>& faces, const std::
     members[size_t(gb)].clear();
     removals_in_face[size_t(fa)] = removals_in_face[size_t(fb)] = 1;
     out.removed.push_back(edges[size_t(e)]);
+  }
+  // Completion (past the paper): a colouring conflict, a course end or a vetoed merge leaves two
+  // neighbouring quads of one course both unmerged. Each such pair across a head joint — an edge
+  // among the two lowest-score edges of both quads, the edges G links per face — is merged, in
+  // order of increasing score (the joints most across the course first). Removing a head joint
+  // cannot align joints of neighbouring courses or lengthen a straight joint line, so the
+  // staggering is kept; what changes is that such pairs become hexagons instead of two half-size
+  // blocks.
+  std::vector<std::array<int, 2>> lowest(faces.size(), {-1, -1});
+  for (size_t f = 0; f < faces.size(); ++f) {
+    if (faces[f].size() < 3) continue;
+    std::vector<int> es;
+    for (size_t k = 0; k < faces[f].size(); ++k) es.push_back(eid.at(edge_key(faces[f][k], faces[f][(k + 1) % faces[f].size()])));
+    std::stable_sort(es.begin(), es.end(), [&](int a, int b) { return score[size_t(a)] < score[size_t(b)]; });
+    lowest[f] = {es[0], es[1]};
+  }
+  std::vector<int> order(edges.size());
+  for (size_t e = 0; e < edges.size(); ++e) order[e] = int(e);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return score[size_t(a)] < score[size_t(b)]; });
+  auto head_joint_of = [&](int f, int e) { return lowest[size_t(f)][0] == e || lowest[size_t(f)][1] == e; };
+  for (int e : order) {
+    if (edge_faces[size_t(e)].size() != 2) continue;
+    const int fa = edge_faces[size_t(e)][0], fb = edge_faces[size_t(e)][1];
+    if (removals_in_face[size_t(fa)] || removals_in_face[size_t(fb)] || !mergeable(fa, fb) || !head_joint_of(fa, e) || !head_joint_of(fb, e)) continue;
+    const int ga = uf.find(fa), gb = uf.find(fb);
+    if (ga == gb) continue;
+    std::vector<int> group = members[size_t(ga)];
+    group.insert(group.end(), members[size_t(gb)].begin(), members[size_t(gb)].end());
+    removed.insert(edge_key(edges[size_t(e)][0], edges[size_t(e)][1]));
+    const std::vector<int> loop = merged_loop(faces, group, removed);
+    if (loop.empty() || (accept && !accept(loop))) {
+      removed.erase(edge_key(edges[size_t(e)][0], edges[size_t(e)][1]));
+      continue;
+    }
+    uf.p[size_t(gb)] = ga;
+    members[size_t(ga)] = group;
+    members[size_t(gb)].clear();
+    removals_in_face[size_t(fa)] = removals_in_face[size_t(fb)] = 1;
+    out.removed.push_back(edges[size_t(e)]);
+    ++out.completed;
   }
   for (size_t f = 0; f < faces.size(); ++f)
     if (uf.find(int(f)) == int(f)) out.faces.push_back(members[f].size() == 1 ? faces[f] : merged_loop(faces, members[f], removed));
@@ -204,7 +248,7 @@ StaggerResult stagger(const std::vector<std::vector<int>>& faces, const std::vec
   const std::vector<std::vector<int>> edge_faces = faces_of_edges(faces, eid, ne);
   const std::vector<std::vector<int>> g = staggering_graph(faces, edges, score, eid, edge_faces);
   const std::vector<int> colour = two_colouring(g, out.conflicts);
-  remove_first_colour(faces, edges, edge_faces, colour, accept, out);
+  remove_first_colour(faces, edges, score, eid, edge_faces, colour, accept, out);
   return out;
 }
 

@@ -2,6 +2,7 @@
 // Staggering of the quad mesh Q (paper §6): the 2-colouring of the graph G whose nodes are the
 // edges of Q (per face: its two lowest-score edges; per vertex: its two lowest-score edges), by
 // breadth-first search; the first colour's edges are removed → hexagon-dominant, staggered.
+// Then neighbouring quads of a course that both stayed single are paired across their head joint.
 // Past the paper: straight head-joint chains from the open edges ("sliding chains") that the
 // 2-colouring leaves are measured and broken by further merges.
 #include <Eigen/Core>
@@ -12,12 +13,16 @@
 namespace masonry::gen {
 
 /// Staggered pattern of a quad-dominant mesh (exposed for tests): removes edges of `faces`
-/// by the 2-colouring of G; `score[e]` = s(e) for `edges[e]`; boundary edges are never
-/// removed. Returns the merged faces and the removed edges.
+/// by the 2-colouring of G, then completes single neighbours (StaggerResult::completed);
+/// `score[e]` = s(e) for `edges[e]`; boundary edges are never removed. Returns the merged faces
+/// and the removed edges.
 struct StaggerResult {
   std::vector<std::vector<int>> faces;
   std::vector<std::array<int, 2>> removed;
   int conflicts = 0, kept = 0;
+  /// Merges past the colouring: two neighbouring quads of a course that both stayed unmerged,
+  /// joined across their head joint (an edge among the two lowest-score edges of both).
+  int completed = 0;
 };
 /// `accept` may veto a merged block (e.g. one that is not convex in plan).
 StaggerResult stagger(const std::vector<std::vector<int>>& faces, const std::vector<std::array<int, 2>>& edges,

@@ -126,6 +126,7 @@ std::vector<std::vector<int>> block_pattern(ShellBlocks& T, const MeshEdges& me,
   T.metrics.removed_edges = int(st.removed.size());
   T.metrics.coloring_conflicts = st.conflicts;
   T.metrics.conflicts_kept = st.kept;
+  T.metrics.completion_merges = st.completed;
   // Past the paper: a straight head-joint line of two or more blocks from an open edge can still
   // slide out where Q's courses turn; it is broken by merging the two blocks on its second edge.
   std::vector<std::vector<int>> blocks = std::move(st.faces);

@@ -37,6 +37,7 @@ struct TessellationMetrics {
   int short_edges_collapsed = 0;  ///< edges of Q below 0.15 d merged before staggering
   int coloring_conflicts = 0;   ///< G edges joining two nodes of the same colour (odd cycles)
   int conflicts_kept = 0;       ///< removals skipped (boundary edge, or a face would not stay simple)
+  int completion_merges = 0;    ///< pairs of single quads merged past the colouring (StaggerResult::completed)
   int max_sliding_chain = 0;    ///< longest straight head-joint chain from an open edge, in blocks
   int chain_breaks = 0;         ///< blocks merged to break chains the 2-colouring left
   int nonconvex_split = 0;      ///< blocks not convex in plan, split into convex pieces

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <functional>
 #include <map>
+#include <random>
 #include <set>
 
 #include "generator/blocks/block_info.h"
@@ -411,6 +412,101 @@ TEST(Stagger, RegularGridBecomesRunningBond) {
   for (const auto& f : r.faces) hexagons += f.size() == 6;
   EXPECT_EQ(hexagons, int(r.removed.size()));
   EXPECT_EQ(int(r.faces.size()), n * m - int(r.removed.size()));
+}
+
+namespace {
+// Unique undirected edges of `faces` with a score per edge from `score_of(a, b)`.
+void edges_of(const std::vector<std::vector<int>>& faces, const std::function<double(int, int)>& score_of,
+              std::vector<std::array<int, 2>>& edges, std::vector<double>& score) {
+  std::set<std::pair<int, int>> es;
+  for (const auto& f : faces)
+    for (size_t k = 0; k < f.size(); ++k) es.insert({std::min(f[k], f[(k + 1) % f.size()]), std::max(f[k], f[(k + 1) % f.size()])});
+  for (const auto& [a, b] : es) edges.push_back({a, b}), score.push_back(score_of(a, b));
+}
+}  // namespace
+
+// One course of four quads whose only first-colour interior joint (the middle one) is vetoed:
+// the colouring alone leaves four half-size blocks; the completion pairs them by hand's count,
+// {q0, q1} and {q2, q3}, two hexagons.
+TEST(Stagger, CompletionPairsTheQuadsAVetoLeftSingle) {
+  Eigen::MatrixX3d P;
+  const std::vector<std::vector<int>> faces = grid_quads(4, 1, P);  // vertices (i, j) = 5 j + i
+  std::vector<std::array<int, 2>> edges;
+  std::vector<double> score;
+  edges_of(faces, [](int a, int b) { return b - a == 1 ? 1.0 : 0.0; }, edges, score);
+  const std::pair<int, int> middle{2, 7};
+  auto veto_middle = [&](const std::vector<int>& loop) {
+    const std::set<int> v(loop.begin(), loop.end());
+    return !(v.count(1) && v.count(3) && !v.count(0) && !v.count(4));  // the block q1 + q2
+  };
+  const StaggerResult r = stagger(faces, edges, score, veto_middle);
+  EXPECT_EQ(r.completed, 2);
+  ASSERT_EQ(r.faces.size(), 2u);
+  std::set<std::set<int>> got;
+  for (const auto& f : r.faces) {
+    EXPECT_EQ(f.size(), 6u);
+    got.insert(std::set<int>(f.begin(), f.end()));
+  }
+  EXPECT_TRUE(got.count({0, 1, 2, 7, 6, 5}));
+  EXPECT_TRUE(got.count({2, 3, 4, 9, 8, 7}));
+  for (const auto& e : r.removed) EXPECT_NE(std::make_pair(std::min(e[0], e[1]), std::max(e[0], e[1])), middle);
+}
+
+// Property on jittered grids with random edge scores (G then has odd cycles: colouring
+// conflicts): the result partitions the quads (each block the union of its quads, no quad in
+// two blocks, area conserved), no block has more than six corners, and no two single quads
+// remain across an edge that is a head joint (among the two lowest-score edges) of both —
+// the completion's matching is maximal. Checked from the output faces alone.
+TEST(Stagger, CompletionLeavesNoTwoSingleQuadsAcrossAHeadJoint) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int total_completed = 0, total_conflicts = 0;
+  for (int trial = 0; trial < 20; ++trial) {
+    const int n = 3 + trial % 6, m = 2 + trial % 5;
+    Eigen::MatrixX3d P;
+    const std::vector<std::vector<int>> faces = grid_quads(n, m, P);
+    for (Eigen::Index i = 0; i < P.rows(); ++i) P(i, 0) += 0.2 * (u(rng) - 0.5), P(i, 1) += 0.2 * (u(rng) - 0.5);
+    std::vector<std::array<int, 2>> edges;
+    std::vector<double> score;
+    edges_of(faces, [&](int a, int b) { return (b - a == 1 ? 0.3 : 0.0) + 0.5 * u(rng); }, edges, score);
+    const StaggerResult r = stagger(faces, edges, score);
+    total_completed += r.completed;
+    total_conflicts += r.conflicts;
+    std::map<std::pair<int, int>, double> sc;
+    for (size_t e = 0; e < edges.size(); ++e) sc[{edges[e][0], edges[e][1]}] = score[e];
+    auto key = [](int a, int b) { return std::make_pair(std::min(a, b), std::max(a, b)); };
+    double area_in = 0, area_out = 0;
+    for (const auto& f : faces) area_in += plan_area(P, f);
+    for (const auto& f : r.faces) {
+      area_out += plan_area(P, f);
+      EXPECT_LE(f.size(), 6u);
+    }
+    EXPECT_NEAR(area_out, area_in, 1e-9) << trial;
+    EXPECT_EQ(r.faces.size() + r.removed.size(), faces.size()) << trial;
+    // single quads of the output, and the head joints of each input quad
+    std::set<std::set<int>> singles;
+    for (const auto& f : r.faces)
+      if (f.size() == 4) singles.insert(std::set<int>(f.begin(), f.end()));
+    std::map<std::pair<int, int>, std::vector<int>> edge_faces;
+    std::vector<std::set<std::pair<int, int>>> heads(faces.size());
+    for (size_t f = 0; f < faces.size(); ++f) {
+      std::vector<std::pair<int, int>> es;
+      for (size_t k = 0; k < 4; ++k) es.push_back(key(faces[f][k], faces[f][(k + 1) % 4]));
+      for (const auto& e : es) edge_faces[e].push_back(int(f));
+      std::stable_sort(es.begin(), es.end(), [&](const auto& a, const auto& b) { return sc[a] < sc[b]; });
+      heads[f] = {es[0], es[1]};
+    }
+    for (const auto& [e, fs] : edge_faces) {
+      if (fs.size() != 2) continue;
+      const auto& a = faces[size_t(fs[0])];
+      const auto& b = faces[size_t(fs[1])];
+      const bool both_single = singles.count(std::set<int>(a.begin(), a.end())) && singles.count(std::set<int>(b.begin(), b.end()));
+      EXPECT_FALSE(both_single && heads[size_t(fs[0])].count(e) && heads[size_t(fs[1])].count(e))
+          << "trial " << trial << ": quads " << fs[0] << " and " << fs[1] << " both single across their head joint";
+    }
+  }
+  EXPECT_GT(total_conflicts, 0) << "the random scores should make the colouring conflict somewhere";
+  EXPECT_GT(total_completed, 0) << "the completion should have had work to do";
 }
 
 TEST(ShellBlocks, DomeBlocksAreValidSolidsThatFillTheShell) {
