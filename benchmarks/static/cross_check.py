@@ -41,7 +41,8 @@ def main():
             r = json.load(open(os.path.join(vdir, "report.json")))
             st, t = r["static"], r["tessellation"]
             row.update(blocks=r["blocks"], joint_twist_max=t["joint_twist_max"], joint_lean_deg=t["joint_lean_deg"],
-                       hexagons=t["hexagons"])
+                       joint_lean_p95_deg=t.get("joint_lean_p95_deg"), hexagons=t["hexagons"],
+                       interior_blocks=t.get("interior_blocks"), interior_hexagons=t.get("interior_hexagons"))
             if "error" in st:
                 row["static_error"] = st["error"]
             else:
@@ -52,7 +53,8 @@ def main():
                            contact_first_moving=c["first_moving_blocks"][:4] if not c["stands"] else [],
                            contact_collapse_blocks=c["collapse_blocks"][:4], contact_max_disp=c["max_displacement_rel"],
                            contact_s=c["time_s"], reversed=st["contact_reversed_gravity"]["status"], sanity=st["sanity"],
-                           load_block=st["load_block"])
+                           load_block=st["load_block"], min_friction=st.get("min_friction"),
+                           friction_margin_blocks=st.get("friction_margin_blocks", [])[:4])
         else:
             row["error"] = err.strip().splitlines()[-1] if err.strip() else ""
         if a.bullet:
@@ -62,24 +64,37 @@ def main():
             print(f"[cross_check] {s}: run exit {code}, {wall:.1f} s", file=sys.stderr)
             if code == 0:
                 r = json.load(open(os.path.join(rdir, "report.json")))
+                sim = r.get("simulation", {})
                 row.update(bullet_stable=r["stable"], bullet_collapse_load=r["collapse_load_factor"],
-                           bullet_max_disp=r["max_displacement"], bullet_s=r["time_simulation_s"])
+                           bullet_max_disp=r["max_displacement"], bullet_s=r["time_simulation_s"],
+                           startup_push_m=sim.get("startup_push_m"), startup_push_50ms_m=sim.get("startup_push_50ms_m"),
+                           compound_blocks=sim.get("compound_blocks"), bullet_load_block=r.get("load_block"))
         rows.append(row)
         json.dump(rows, open(os.path.join(a.out, "cross_check.json"), "w"), indent=1)
 
     def f(x, p=3):
         return "—" if x is None else (f"{x:.{p}g}" if isinstance(x, float) else str(x))
-    lines = ["| scene | blocks | joint twist / t | lean° | LP feasible | LP with g reversed | LP λ | contact | contact λ (status) | first moving | g reversed | Bullet | Bullet λ | LP s | contact s |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+
+    def mm(x):
+        return "—" if x is None else f"{1e3 * x:.2g}"
+    lines = ["| scene | blocks | interior hexagons | lean max / p95 ° | LP feasible | LP, g reversed | contact | contact λ (status) "
+             "| contact min μ | first moving | Bullet | Bullet λ | Bullet max disp. / span | start-up push [mm] (50 ms) | compounds "
+             "| contact s | Bullet s |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    yes = {True: "yes", False: "no"}
     for r in rows:
         if "lp_feasible" not in r:
-            lines.append(f"| {r['scene']} | {r.get('blocks', '—')} | | | {r.get('static_error', r.get('error', ''))} |||||||||||")
+            lines.append(f"| {r['scene']} | {r.get('blocks', '—')} | | | {r.get('static_error', r.get('error', ''))} |||||||||||||")
             continue
         bullet = "—" if "bullet_stable" not in r else ("stands" if r["bullet_stable"] else "collapses")
-        lines.append(f"| {r['scene']} | {r['blocks']} | {f(r['joint_twist_max'], 2)} | {r['joint_lean_deg']:.1f} | {r['lp_feasible']} | "
-                     f"{r['lp_reversed_feasible']} | {f(r['lp_load_factor'])} | {r['contact']} | {f(r['contact_load_factor'])} "
-                     f"({r['contact_load_status']}) | {r['contact_first_moving']} | {r['reversed']} | {bullet} | "
-                     f"{f(r.get('bullet_collapse_load'))} | {r['lp_s']:.1f} | {r['contact_s']:.1f} |")
+        hexa = "—" if r.get("interior_blocks") in (None, 0) else \
+            f"{r['interior_hexagons']} / {r['interior_blocks']} ({100 * r['interior_hexagons'] / r['interior_blocks']:.0f} %)"
+        lines.append(f"| {r['scene']} | {r['blocks']} | {hexa} | {r['joint_lean_deg']:.1f} / {f(r.get('joint_lean_p95_deg'), 2)} | "
+                     f"{yes[r['lp_feasible']]} | {yes[r['lp_reversed_feasible']]} | {r['contact']} | {f(r['contact_load_factor'])} "
+                     f"({r['contact_load_status']}) | {f(r.get('min_friction'))} | {r['contact_first_moving']} | {bullet} | "
+                     f"{f(r.get('bullet_collapse_load'))} | {f(r.get('bullet_max_disp'), 2)} | {mm(r.get('startup_push_m'))} "
+                     f"({mm(r.get('startup_push_50ms_m'))}) | {f(r.get('compound_blocks'))} | {r['contact_s']:.1f} | "
+                     f"{f(r.get('bullet_s'), 3)} |")
     open(os.path.join(a.out, "cross_check.md"), "w").write("\n".join(lines) + "\n")
     print("\n".join(lines))
 
