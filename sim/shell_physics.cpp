@@ -103,11 +103,13 @@ std::vector<gen::Block> abutments(const gen::ShellBlocks& s, const ShellPhysicsO
   // pattern edge -> blocks, and the extrados/intrados corner of each pattern vertex
   std::map<std::pair<int, int>, std::vector<int>> edge_blocks;
   std::map<int, std::pair<Eigen::Vector3d, Eigen::Vector3d>> corner;  // vertex -> (top, bottom)
+  std::map<int, int> vertex_blocks;                                    // vertex -> blocks with that corner
   for (size_t b = 0; b < s.info.size(); ++b) {
     const auto& f = s.info[b].polygon;
     for (size_t k = 0; k < f.size(); ++k) {
       const int u = f[k], v = f[(k + 1) % f.size()];
       edge_blocks[{std::min(u, v), std::max(u, v)}].push_back(int(b));
+      ++vertex_blocks[u];
       const auto& lay = s.layout[b];
       corner[u] = {s.solids[b].vertices.row(lay.extrados_corner(int(k))).transpose(),
                    s.solids[b].vertices.row(lay.intrados_corner(int(k))).transpose()};
@@ -130,8 +132,11 @@ std::vector<gen::Block> abutments(const gen::ShellBlocks& s, const ShellPhysicsO
     gen::Block ab;
     ab.vertices.resize(8, 3);
     const Eigen::Vector3d ba = bot(a), bb = bot(bq), ta = top(a), tb = top(bq);
-    ab.vertices.row(0) = (ba + trim * (bb - ba)).transpose(), ab.vertices.row(1) = (bb + trim * (ba - bb)).transpose();
-    ab.vertices.row(2) = (tb + trim * (ta - tb)).transpose(), ab.vertices.row(3) = (ta + trim * (tb - ta)).transpose();
+    // trimmed only at an end another block shares: where the face ends at a corner of its own
+    // block (a corner block between two abutments), the support reaches the corner
+    const double trim_a = vertex_blocks.at(a) > 1 ? trim : 0.0, trim_b = vertex_blocks.at(bq) > 1 ? trim : 0.0;
+    ab.vertices.row(0) = (ba + trim_a * (bb - ba)).transpose(), ab.vertices.row(1) = (bb + trim_b * (ba - bb)).transpose();
+    ab.vertices.row(2) = (tb + trim_b * (ta - tb)).transpose(), ab.vertices.row(3) = (ta + trim_a * (tb - ta)).transpose();
     for (int i = 0; i < 4; ++i) ab.vertices.row(4 + i) = ab.vertices.row(i) + w * out_dir.transpose();
     ab.faces = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
     if (gen::mass_properties(ab).volume < 0)

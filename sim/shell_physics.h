@@ -20,8 +20,11 @@ struct ShellPhysicsOptions {
   double piece_tolerance = 1e-4;
   /// Abutment depth behind a supported boundary face, in thicknesses.
   double abutment_depth = 1.0;
-  /// Abutments stop this fraction of the face short of each end: at a convex corner of the
-  /// boundary the abutments of two faces would otherwise reach into the neighbouring block.
+  /// Abutments stop this fraction of the face short of each end that another block shares: at
+  /// a corner of the boundary the abutment of one face would otherwise reach into the
+  /// neighbouring block. An end at a corner of the face's own block (a corner block between two
+  /// abutments) is not trimmed: trimming both of its faces there took the support from under
+  /// the corner, and Spiral stairs' top corner block tipped out (it stood with 0.0).
   double abutment_end_trim = 0.1;
 };
 

@@ -1,5 +1,8 @@
 #include "generator/blocks/stagger.h"
 
+#include <Eigen/Geometry>
+
+#include <algorithm>
 #include <cmath>
 #include <deque>
 #include <map>
@@ -237,7 +240,80 @@ int break_chains_once(std::vector<std::vector<int>>& blocks, const Eigen::Matrix
   return merges;
 }
 
+// Area of the lifted polygon `loop` (vector area of its fan).
+double lifted_area(const Eigen::MatrixX3d& P, const std::vector<int>& loop) {
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();
+  const Eigen::Vector3d o = P.row(loop[0]).transpose();
+  for (size_t k = 1; k + 1 < loop.size(); ++k)
+    a += (P.row(loop[k]).transpose() - o).cross(P.row(loop[k + 1]).transpose() - o);
+  return 0.5 * a.norm();
+}
+
+int merge_small_once(std::vector<std::vector<int>>& blocks, const Eigen::MatrixX3d& P, double min_fraction, double max_fraction,
+                     int max_corners, const std::function<bool(const std::vector<int>&)>& accept) {
+  std::vector<double> area(blocks.size());
+  for (size_t b = 0; b < blocks.size(); ++b) area[b] = lifted_area(P, blocks[b]);
+  std::vector<double> sorted = area;
+  if (sorted.empty()) return 0;
+  std::nth_element(sorted.begin(), sorted.begin() + long(sorted.size() / 2), sorted.end());
+  const double median = sorted[sorted.size() / 2];
+  std::map<std::pair<int, int>, std::vector<int>> eb;
+  for (size_t b = 0; b < blocks.size(); ++b)
+    for (size_t k = 0; k < blocks[b].size(); ++k) eb[edge_key(blocks[b][k], blocks[b][(k + 1) % blocks[b].size()])].push_back(int(b));
+  std::vector<int> order;
+  for (size_t b = 0; b < blocks.size(); ++b)
+    if (area[b] < min_fraction * median) order.push_back(int(b));
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return area[size_t(a)] < area[size_t(b)]; });
+  std::vector<char> touched(blocks.size(), 0);
+  int merges = 0;
+  for (int i : order) {
+    if (touched[size_t(i)]) continue;
+    int best = -1;
+    double best_area = INFINITY;
+    std::vector<int> best_loop;
+    const auto& f = blocks[size_t(i)];
+    for (size_t k = 0; k < f.size(); ++k) {
+      const auto e = edge_key(f[k], f[(k + 1) % f.size()]);
+      const auto& owners = eb[e];
+      if (owners.size() != 2) continue;
+      const int j = owners[0] == i ? owners[1] : owners[0];
+      if (touched[size_t(j)] || area[size_t(i)] + area[size_t(j)] >= best_area ||
+          area[size_t(i)] + area[size_t(j)] > max_fraction * median)
+        continue;
+      // every edge the two blocks share is removed
+      std::set<std::pair<int, int>> shared;
+      for (size_t m = 0; m < f.size(); ++m) {
+        const auto em = edge_key(f[m], f[(m + 1) % f.size()]);
+        const auto& o = eb[em];
+        if (o.size() == 2 && (o[0] == j || o[1] == j)) shared.insert(em);
+      }
+      const std::vector<int> loop = merged_loop(blocks, {i, j}, shared);
+      if (loop.empty() || int(loop.size()) > max_corners || (accept && !accept(loop))) continue;
+      best = j, best_area = area[size_t(i)] + area[size_t(j)], best_loop = loop;
+    }
+    if (best < 0) continue;
+    blocks[size_t(i)] = best_loop;
+    blocks[size_t(best)].clear();
+    touched[size_t(i)] = touched[size_t(best)] = 1;
+    ++merges;
+  }
+  blocks.erase(std::remove_if(blocks.begin(), blocks.end(), [](const auto& f) { return f.empty(); }), blocks.end());
+  return merges;
+}
+
 }  // namespace
+
+int merge_small_blocks(std::vector<std::vector<int>>& blocks, const Eigen::MatrixX3d& points, double min_fraction,
+                       double max_fraction, int max_corners, const std::function<bool(const std::vector<int>&)>& accept) {
+  constexpr int kMaxPasses = 200;  // guard only: every pass that changes something removes a block
+  int merges = 0;
+  for (int pass = 0; pass < kMaxPasses; ++pass) {
+    const int m = merge_small_once(blocks, points, min_fraction, max_fraction, max_corners, accept);
+    merges += m;
+    if (m == 0) break;
+  }
+  return merges;
+}
 
 StaggerResult stagger(const std::vector<std::vector<int>>& faces, const std::vector<std::array<int, 2>>& edges,
                       const std::vector<double>& score, const std::function<bool(const std::vector<int>&)>& accept) {

@@ -57,4 +57,14 @@ int break_sliding_chains(std::vector<std::vector<int>>& blocks, const Eigen::Mat
                          const SlidingChainCriteria& criteria, int max_corners,
                          const std::function<bool(const std::vector<int>&)>& accept);
 
+/// Merges blocks lighter than `min_fraction` × the median block area (lifted polygons of
+/// `points`) into a neighbour across a shared edge (in place; passes until nothing changes),
+/// smallest first: a sliver between two streamlines of Q, or a half block the colouring left,
+/// is a light block with few neighbours that slides out first (Spiral stairs' inner edge). The
+/// neighbour is the one giving the smallest merged block that has at most `max_corners` corners,
+/// at most `max_fraction` × the median area, is one simple polygon and passes `accept` (e.g.
+/// convex in plan); a block merges at most once per pass. Returns the number of merges.
+int merge_small_blocks(std::vector<std::vector<int>>& blocks, const Eigen::MatrixX3d& points, double min_fraction,
+                       double max_fraction, int max_corners, const std::function<bool(const std::vector<int>&)>& accept);
+
 }  // namespace masonry::gen

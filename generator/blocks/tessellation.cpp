@@ -134,6 +134,11 @@ std::vector<std::vector<int>> block_pattern(ShellBlocks& T, const MeshEdges& me,
   // Blocks that are not convex in plan (irregular faces of Q near its cones) self-intersect once
   // extruded along tilted normals: split them into convex pieces.
   T.metrics.nonconvex_split = split_nonconvex(blocks, T.points, o.convex_in_plan_deg);
+  // Past the paper: slivers and half blocks (light, few neighbours: the first to slide out at an
+  // open edge) merge into a neighbour.
+  if (o.small_block_fraction > 0)
+    T.metrics.small_merges = merge_small_blocks(blocks, T.points, o.small_block_fraction, o.small_merge_max_fraction,
+                                                o.chain_merge_max_corners, convex);
   T.metrics.max_sliding_chain = longest_sliding_chain(T.points, blocks, me.on_open, fdir, chains);
   return blocks;
 }

@@ -68,6 +68,12 @@ struct TessellationOptions {
   double chain_straightness_deg = 30.0;
   /// A chain-breaking merge may make a block of at most this many corners.
   int chain_merge_max_corners = 10;
+  /// Blocks of a lifted area below this × the median merge into a neighbour (merge_small_blocks;
+  /// 0: off): 1 / 2.5, the lower end of issue 18's area goal (within 2.5 × the median) ...
+  double small_block_fraction = 0.4;
+  /// ... when the merged block stays within this × the median (the area goal of issue 18) and
+  /// has at most chain_merge_max_corners corners.
+  double small_merge_max_fraction = 2.5;
 };
 
 /// The driver of §6, in steps: block size d from `count` or `size`; Q, the quad-dominant remesh

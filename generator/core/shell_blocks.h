@@ -38,6 +38,7 @@ struct TessellationMetrics {
   int coloring_conflicts = 0;   ///< G edges joining two nodes of the same colour (odd cycles)
   int conflicts_kept = 0;       ///< removals skipped (boundary edge, or a face would not stay simple)
   int completion_merges = 0;    ///< pairs of single quads merged past the colouring (StaggerResult::completed)
+  int small_merges = 0;         ///< blocks below TessellationOptions::small_block_fraction × the median area merged into a neighbour
   int max_sliding_chain = 0;    ///< longest straight head-joint chain from an open edge, in blocks
   int chain_breaks = 0;         ///< blocks merged to break chains the 2-colouring left
   int nonconvex_split = 0;      ///< blocks not convex in plan, split into convex pieces

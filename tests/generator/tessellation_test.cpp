@@ -509,6 +509,42 @@ TEST(Stagger, CompletionLeavesNoTwoSingleQuadsAcrossAHeadJoint) {
   EXPECT_GT(total_completed, 0) << "the completion should have had work to do";
 }
 
+// A course of five unit-height blocks of widths 1, 1, 0.1, 1.5, 1 (x from 0 to 4.6): the sliver
+// (area 0.1, median 1) merges with its smaller neighbour (width 1, not 1.5) — by hand, blocks
+// {[0,1], [1,2.1], [2.1,3.6], [3.6,4.6]}; with max_fraction 1 the merge (area 1.1) is refused;
+// a veto is honoured.
+TEST(Stagger, SliverMergesIntoItsSmallerNeighbour) {
+  const std::vector<double> xs = {0, 1, 2, 2.1, 3.6, 4.6};
+  std::vector<Eigen::Vector2d> pts;
+  for (double y : {0.0, 1.0})
+    for (double x : xs) pts.emplace_back(x, y);
+  const Eigen::MatrixX3d P = plan_points(pts, 0.3);
+  const int n = int(xs.size());
+  std::vector<std::vector<int>> course;
+  for (int i = 0; i + 1 < n; ++i) course.push_back({i, i + 1, n + i + 1, n + i});
+  std::vector<std::vector<int>> blocks = course;
+  EXPECT_EQ(merge_small_blocks(blocks, P, 0.4, 2.5, 10, nullptr), 1);
+  ASSERT_EQ(blocks.size(), 4u);
+  std::vector<double> areas;
+  for (const auto& b : blocks) areas.push_back(plan_area(P, b));
+  std::sort(areas.begin(), areas.end());
+  EXPECT_NEAR(areas[0], 1.0, 1e-12);
+  EXPECT_NEAR(areas[1], 1.0, 1e-12);
+  EXPECT_NEAR(areas[2], 1.1, 1e-12);
+  EXPECT_NEAR(areas[3], 1.5, 1e-12);
+  bool merged_left = false;
+  for (const auto& b : blocks) {
+    const std::set<int> v(b.begin(), b.end());
+    merged_left = merged_left || (v.count(1) && v.count(3) && v.count(n + 1) && v.count(n + 3) && !v.count(4));
+  }
+  EXPECT_TRUE(merged_left) << "the sliver joins the width-1 block, not the width-1.5 one";
+  blocks = course;
+  EXPECT_EQ(merge_small_blocks(blocks, P, 0.4, 1.05, 10, nullptr), 0) << "1.1 × median exceeds max_fraction";
+  blocks = course;
+  EXPECT_EQ(merge_small_blocks(blocks, P, 0.4, 2.5, 10, [](const std::vector<int>&) { return false; }), 0);
+  EXPECT_EQ(blocks, course);
+}
+
 TEST(ShellBlocks, DomeBlocksAreValidSolidsThatFillTheShell) {
   auto S = make_expression_field("1.2 - 0.35*(x^2 + y^2)");
   TessellationOptions o;

@@ -1,7 +1,8 @@
 // Physics data of generated shells (sim/shell_physics.h) built from gen::ShellBlocks' explicit
 // layout. Oracles: the solids span exactly ±t/2 along the normals (so corner pairs are t apart),
 // convex pieces partition the block (Σ piece volumes = block volume) using only block vertices,
-// abutments are prisms of (1 − 2·trim) × face length × t depth behind supported boundary faces,
+// abutments are prisms of (1 − trim per shared end) × face length × t depth behind supported
+// boundary faces,
 // formwork slabs hang exactly under the intrados corners.
 #include <gtest/gtest.h>
 
@@ -99,16 +100,23 @@ TEST(ShellPhysics, AbutmentsSitBehindEverySupportedBoundaryFace) {
       const int u = inf.polygon[k], v = inf.polygon[(k + 1) % inf.polygon.size()];
       count[{std::min(u, v), std::max(u, v)}]++;
     }
-  int expected = 0;
+  std::map<int, int> corner_of;  // pattern vertex -> blocks with that corner
+  for (const auto& inf : t.info)
+    for (int v : inf.polygon) corner_of[v]++;
+  int expected = 0, untrimmed_ends = 0;
   double expected_volume = 0;
   for (const auto& [e, n] : count)
     if (n == 1 && t.point_supported[size_t(e.first)] && t.point_supported[size_t(e.second)]) {
       ++expected;
       // face ≈ a planar quad of length |e| (plan, on y = ±1 the normals are in the x-z... plane)
-      // and height t; the prism is 80 % of it, t deep
+      // and height t; the prism is t deep and short by 10 % of it at each end another block
+      // shares (not at a corner of its own block: the barrel's four corners)
       const double len = (t.points.row(e.first) - t.points.row(e.second)).norm();
-      expected_volume += 0.8 * len * t.thickness * t.thickness;
+      const int shared = (corner_of[e.first] > 1) + (corner_of[e.second] > 1);
+      untrimmed_ends += 2 - shared;
+      expected_volume += (1 - 0.1 * shared) * len * t.thickness * t.thickness;
     }
+  EXPECT_GE(untrimmed_ends, 4) << "the corner blocks' faces reach their corners";
   sim::ShellPhysicsOptions o;
   const auto ab = sim::abutments(t, o);
   ASSERT_EQ(int(ab.size()), expected);
@@ -123,6 +131,37 @@ TEST(ShellPhysics, AbutmentsSitBehindEverySupportedBoundaryFace) {
   // the face's plan-normal projection, so the volume is at most the upright estimate
   EXPECT_LE(vol, expected_volume * (1 + 1e-9));
   EXPECT_GT(vol, 0.3 * expected_volume);
+  // where the face ends: an abutment corner sits on the block's extrados and intrados corners at
+  // its own-corner ends (the support reaches the corner) and on none at ends shared with another
+  // block (trimmed back from the neighbour)
+  auto touches = [&](const Eigen::Vector3d& p) {
+    for (const auto& a : ab)
+      for (Eigen::Index v = 0; v < a.vertices.rows(); ++v)
+        if ((a.vertices.row(v).transpose() - p).norm() < 1e-12) return true;
+    return false;
+  };
+  int reached = 0, kept_back = 0;
+  for (size_t b = 0; b < t.info.size(); ++b) {
+    const auto& f = t.info[b].polygon;
+    for (size_t k = 0; k < f.size(); ++k) {
+      const int v = f[k], next = f[(k + 1) % f.size()], prev = f[(k + f.size() - 1) % f.size()];
+      auto supported_face = [&](int w) {
+        return count[{std::min(v, w), std::max(v, w)}] == 1 && t.point_supported[size_t(v)] && t.point_supported[size_t(w)];
+      };
+      if (!supported_face(next) && !supported_face(prev)) continue;
+      const Eigen::Vector3d top = t.solids[b].vertices.row(t.layout[b].extrados_corner(int(k))).transpose();
+      const Eigen::Vector3d bot = t.solids[b].vertices.row(t.layout[b].intrados_corner(int(k))).transpose();
+      if (corner_of[v] == 1) {
+        EXPECT_TRUE(touches(top) && touches(bot)) << "block " << b << " corner " << v;
+        ++reached;
+      } else {
+        EXPECT_FALSE(touches(top) || touches(bot)) << "block " << b << " shared end " << v;
+        ++kept_back;
+      }
+    }
+  }
+  EXPECT_GE(reached, 4);
+  EXPECT_GT(kept_back, 10);
   // every abutment lies outside the domain (|y| >= 1 - tolerance)
   for (const auto& a : ab)
     for (Eigen::Index v = 0; v < a.vertices.rows(); ++v) EXPECT_GT(std::abs(a.vertices(v, 1)), 1.0 - 0.05);
