@@ -9,7 +9,7 @@ import argparse, json, os, subprocess, sys, time
 
 DEFAULT = ["teaser", "stairs_bottom", "stairs_top", "bumps", "spiral_stairs", "tristar", "double_torus", "jeronimos"]
 KEYS = ["blocks", "hexagons", "interior_blocks", "interior_hexagons", "interior_area_min_over_median",
-        "interior_area_max_over_median", "max_sliding_chain_blocks", "completion_merges", "coloring_conflicts",
+        "interior_area_max_over_median", "max_sliding_chain_blocks", "completion_merges", "small_merges", "coloring_conflicts",
         "removals_skipped", "joint_lean_deg", "joint_lean_p95_deg", "joint_twist_max"]
 
 
@@ -37,16 +37,16 @@ def main():
         rows.append(row)
     json.dump(rows, open(os.path.join(a.out, "pattern_metrics.json"), "w"), indent=1)
     lines = ["| scene | blocks | interior hexagons | interior areas / median | sliding chain | completion merges "
-             "| colouring conflicts | lean max / p95 [°] | twist / t |",
-             "|---|---|---|---|---|---|---|---|---|"]
+             "| small merges | colouring conflicts | lean max / p95 [°] | twist / t |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         if "blocks" not in r:
-            lines.append(f"| {r['scene']} | {r.get('error', '')} ||||||||")
+            lines.append(f"| {r['scene']} | {r.get('error', '')} |||||||||")
             continue
         share = 100 * r["interior_hexagons"] / max(1, r["interior_blocks"])
         lines.append(f"| {r['scene']} | {r['blocks']} | {r['interior_hexagons']} / {r['interior_blocks']} ({share:.0f} %) | "
                      f"{r['interior_area_min_over_median']:.2f}–{r['interior_area_max_over_median']:.2f} | "
-                     f"{r['max_sliding_chain_blocks']} | {r['completion_merges']} | {r['coloring_conflicts']} | "
+                     f"{r['max_sliding_chain_blocks']} | {r['completion_merges']} | {r['small_merges']} | {r['coloring_conflicts']} | "
                      f"{r['joint_lean_deg']:.1f} / {r['joint_lean_p95_deg']:.1f} | {r['joint_twist_max']:.0e} |")
     open(os.path.join(a.out, "pattern_metrics.md"), "w").write("\n".join(lines) + "\n")
     print("\n".join(lines))
