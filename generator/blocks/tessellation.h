@@ -69,8 +69,11 @@ struct TessellationOptions {
   /// A chain-breaking merge may make a block of at most this many corners.
   int chain_merge_max_corners = 10;
   /// Blocks of a lifted area below this × the median merge into a neighbour (merge_small_blocks;
-  /// 0: off): 1 / 2.5, the lower end of issue 18's area goal (within 2.5 × the median) ...
-  double small_block_fraction = 0.4;
+  /// 0: off). Off by default: at 0.4 (1 / 2.5, the lower end of issue 18's area goal) it raised
+  /// the smallest interior area / median to 0.19–0.43 on four paper scenes, but Jerónimos then
+  /// collapsed in Bullet (two interior blocks near a pillar slid out of the shell from 0.2 s on;
+  /// without the merge it stands): notes/blocks.md ...
+  double small_block_fraction = 0.0;
   /// ... when the merged block stays within this × the median (the area goal of issue 18) and
   /// has at most chain_merge_max_corners corners.
   double small_merge_max_fraction = 2.5;
