@@ -116,8 +116,9 @@ void remove_first_colour(const std::vector<std::vector<int>>& faces, const std::
     out.removed.push_back(edges[size_t(e)]);
   }
   // Completion (past the paper): a colouring conflict, a course end or a vetoed merge leaves two
-  // neighbouring quads of one course both unmerged. Each such pair across a head joint — an edge
-  // among the two lowest-score edges of both quads, the edges G links per face — is merged, in
+  // neighbouring quads of one course both unmerged (or a triangle of Q beside a quad or
+  // pentagon: the same `mergeable` rule). Each such pair across a head joint — an edge among the
+  // two lowest-score edges of both faces, the edges G links per face — is merged, in
   // order of increasing score (the joints most across the course first). Removing a head joint
   // cannot align joints of neighbouring courses or lengthen a straight joint line, so the
   // staggering is kept; what changes is that such pairs become hexagons instead of two half-size
