@@ -88,6 +88,25 @@ void remove_first_colour(const std::vector<std::vector<int>>& faces, const std::
   // or a triangle of Q with a quad or a pentagon): larger merges of Q's irregular faces give 7-
   // and 8-gons of twice a block's area.
   auto mergeable = [&](int fa, int fb) { return faces[size_t(fa)].size() + faces[size_t(fb)].size() <= 8; };
+  // Removes edge e between faces fa and fb (groups ga, gb) when the merged block is one simple
+  // loop that `accept` takes; false (nothing changed) otherwise.
+  auto try_merge = [&](int e, int fa, int fb, int ga, int gb) {
+    std::vector<int> group = members[size_t(ga)];
+    group.insert(group.end(), members[size_t(gb)].begin(), members[size_t(gb)].end());
+    const auto key = edge_key(edges[size_t(e)][0], edges[size_t(e)][1]);
+    removed.insert(key);
+    const std::vector<int> loop = merged_loop(faces, group, removed);
+    if (loop.empty() || (accept && !accept(loop))) {
+      removed.erase(key);
+      return false;
+    }
+    uf.p[size_t(gb)] = ga;
+    members[size_t(ga)] = group;
+    members[size_t(gb)].clear();
+    removals_in_face[size_t(fa)] = removals_in_face[size_t(fb)] = 1;
+    out.removed.push_back(edges[size_t(e)]);
+    return true;
+  };
   for (int e = 0; e < int(edges.size()); ++e) {
     if (colour[size_t(e)] != 0) continue;
     if (edge_faces[size_t(e)].size() != 2) {
@@ -100,20 +119,7 @@ void remove_first_colour(const std::vector<std::vector<int>>& faces, const std::
       ++out.kept;
       continue;
     }
-    std::vector<int> group = members[size_t(ga)];
-    group.insert(group.end(), members[size_t(gb)].begin(), members[size_t(gb)].end());
-    removed.insert(edge_key(edges[size_t(e)][0], edges[size_t(e)][1]));
-    const std::vector<int> loop = merged_loop(faces, group, removed);
-    if (loop.empty() || (accept && !accept(loop))) {
-      removed.erase(edge_key(edges[size_t(e)][0], edges[size_t(e)][1]));
-      ++out.kept;
-      continue;
-    }
-    uf.p[size_t(gb)] = ga;
-    members[size_t(ga)] = group;
-    members[size_t(gb)].clear();
-    removals_in_face[size_t(fa)] = removals_in_face[size_t(fb)] = 1;
-    out.removed.push_back(edges[size_t(e)]);
+    if (!try_merge(e, fa, fb, ga, gb)) ++out.kept;
   }
   // Completion (past the paper): a colouring conflict, a course end or a vetoed merge leaves two
   // neighbouring quads of one course both unmerged (or a triangle of Q beside a quad or
@@ -141,20 +147,7 @@ void remove_first_colour(const std::vector<std::vector<int>>& faces, const std::
     if (removals_in_face[size_t(fa)] || removals_in_face[size_t(fb)] || !mergeable(fa, fb) || !head_joint_of(fa, e) || !head_joint_of(fb, e)) continue;
     const int ga = uf.find(fa), gb = uf.find(fb);
     if (ga == gb) continue;
-    std::vector<int> group = members[size_t(ga)];
-    group.insert(group.end(), members[size_t(gb)].begin(), members[size_t(gb)].end());
-    removed.insert(edge_key(edges[size_t(e)][0], edges[size_t(e)][1]));
-    const std::vector<int> loop = merged_loop(faces, group, removed);
-    if (loop.empty() || (accept && !accept(loop))) {
-      removed.erase(edge_key(edges[size_t(e)][0], edges[size_t(e)][1]));
-      continue;
-    }
-    uf.p[size_t(gb)] = ga;
-    members[size_t(ga)] = group;
-    members[size_t(gb)].clear();
-    removals_in_face[size_t(fa)] = removals_in_face[size_t(fb)] = 1;
-    out.removed.push_back(edges[size_t(e)]);
-    ++out.completed;
+    if (try_merge(e, fa, fb, ga, gb)) ++out.completed;
   }
   for (size_t f = 0; f < faces.size(); ++f)
     if (uf.find(int(f)) == int(f)) out.faces.push_back(members[f].size() == 1 ? faces[f] : merged_loop(faces, members[f], removed));
