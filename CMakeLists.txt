@@ -38,11 +38,19 @@ find_package(SuiteSparse REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)
 pkg_check_modules(CLP REQUIRED IMPORTED_TARGET clp)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)  # `masonry view` (127.0.0.1 only)
+# OpenMPI (Debian libopenmpi-dev, scripts/setup.sh) distributes `masonry sweep` over ranks; without
+# it the sweep runs on one machine and refuses an mpirun launch with a clear error.
+option(MASONRY_WITH_MPI "Build `masonry sweep` with MPI when found" ON)
+if(MASONRY_WITH_MPI)
+  find_package(MPI COMPONENTS C)
+endif()
 
 add_subdirectory(generator)
 add_subdirectory(sim)
 add_subdirectory(verify)
 add_subdirectory(pipeline)
+add_subdirectory(sweep)
 add_subdirectory(cli)
 
 if(MASONRY_BUILD_TESTS)

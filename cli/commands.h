@@ -16,6 +16,10 @@ CLI::App* add_blocks_command(CLI::App& app, int& exit_code);
 CLI::App* add_run_command(CLI::App& app, int& exit_code);
 /// Registers `masonry verify`.
 CLI::App* add_verify_command(CLI::App& app, int& exit_code);
+/// Registers `masonry view`.
+CLI::App* add_view_command(CLI::App& app, int& exit_code);
+/// Registers `masonry sweep`.
+CLI::App* add_sweep_command(CLI::App& app, int& exit_code);
 /// Registers `masonry simulate`.
 CLI::App* add_simulate_command(CLI::App& app, int& exit_code);
 

@@ -20,6 +20,8 @@ int main(int argc, char** argv) {
   masonry::cli::add_simulate_command(app, exit_code);
   masonry::cli::add_verify_command(app, exit_code);
   masonry::cli::add_run_command(app, exit_code);
+  masonry::cli::add_sweep_command(app, exit_code);
+  masonry::cli::add_view_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -2,7 +2,7 @@
 # Fuzzes the input readers with libFuzzer (issue "Hostile and careless input"):
 #   scripts/fuzz.sh [SECONDS] [TARGET...]
 # builds tests/fuzz in build-fuzz/ (clang, ASan + UBSan + coverage on every library), then runs
-# each target (default: all five) for SECONDS (default 60) on its seed corpus: the committed
+# each target (default: all six) for SECONDS (default 60) on its seed corpus: the committed
 # entries of tests/fuzz/corpus/<target>/ (seeds and every crash found so far: they replay first)
 # plus the matching files of scenes/ and tests/data/. Fails on any crash, leak, timeout (20 s per
 # input), out-of-memory (3 GB) or non-input-error exception; the reproducer is left in
@@ -12,7 +12,7 @@ cd "$(dirname "$0")/.."
 seconds="${1:-60}"
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(fuzz_scene fuzz_form_file fuzz_mesh fuzz_heightmap fuzz_assembly)
+[ ${#targets[@]} -gt 0 ] || targets=(fuzz_scene fuzz_form_file fuzz_mesh fuzz_heightmap fuzz_assembly fuzz_sweep)
 bash scripts/setup.sh
 if [ ! -f build-fuzz/build.ninja ]; then
   cmake -S . -B build-fuzz -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
@@ -27,6 +27,7 @@ seeds() {  # the read-only seed folders and files of one target
     fuzz_mesh) ;;  # format byte + file: only the committed corpus
     fuzz_heightmap) ls tests/data/bad-input/*.png ;;
     fuzz_assembly) grep -l '"assembly"' scenes/*.json tests/data/bad-input/*.json 2>/dev/null ;;
+    fuzz_sweep) ;;  # sweeps name their scenes by path: only the committed corpus (scenes arch.json, vault.json)
   esac
 }
 

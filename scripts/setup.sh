@@ -8,6 +8,8 @@ packages=(
   nlohmann-json3-dev libcli11-dev libtinygltf-dev libstb-dev libminizip-dev
   libbullet-dev libbullet-extras-dev coinor-libclp-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libopenmpi-dev openmpi-bin  # masonry sweep under mpirun (issue 16)
+  libcpp-httplib-dev  # masonry view: the viewer served on 127.0.0.1 (issue 17)
   python3  # scenes/generality/generate.py and benchmarks/generality/run.py (generality_suite.subset test)
   chromium prusa-slicer  # real clients of the exports (tests/web: three.js in headless Chromium, slicing the print kit)
   clang libfuzzer-14-dev libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer targets of tests/fuzz
@@ -32,4 +34,8 @@ here="$(cd "$(dirname "$0")/.." && pwd)"
 nm="$here/tests/web/node_modules"
 if [ ! -d "$nm/gltf-validator" ] || [ ! -d "$nm/three" ] || [ ! -d "$nm/playwright-core" ]; then
   (cd "$here/tests/web" && npm ci --no-audit --no-fund --loglevel=error)
+fi
+# the browser viewer (web/): three.js and esbuild, which bundles them into build/web/viewer.js
+if [ ! -x "$here/web/node_modules/.bin/esbuild" ] || [ ! -d "$here/web/node_modules/three" ]; then
+  (cd "$here/web" && npm ci --no-audit --no-fund --loglevel=error)
 fi

@@ -82,3 +82,42 @@ set_tests_properties(exports.one_numbering exports.khronos_validator exports.thr
 add_test(NAME generality_suite.subset
          COMMAND bash -c "set -e; d=$(mktemp -d); trap 'rm -rf $d' EXIT; python3 ${PROJECT_SOURCE_DIR}/scenes/generality/generate.py --seed 19 --out $d/suite >/dev/null; python3 ${PROJECT_SOURCE_DIR}/benchmarks/generality/run.py --masonry $<TARGET_FILE:masonry> --suite $d/suite --out $d/run --require-pass --only a_freeform_crease_rect_hole,b_L_all_but_one_edge,c_disk_two_round_holes,d_barrel_4x5_open_ends,e_triangle_corner_points,x_cantilever_droop,x_inverted_bowl,rect_0p1m_paraboloid")
 set_tests_properties(generality_suite.subset PROPERTIES TIMEOUT 1200)
+
+# `masonry sweep` (issue 16): the plan (unit tests) and whole sweeps through the binary, locally and,
+# when built with OpenMPI, under mpirun -np 2 (tests/sweep/sweep_test.py).
+add_executable(sweep_tests sweep/plan_test.cpp)
+target_compile_definitions(sweep_tests PRIVATE ${MASONRY_TEST_DEFS})
+target_link_libraries(sweep_tests PRIVATE masonry::sweep GTest::gtest_main)
+masonry_set_warnings(sweep_tests)
+gtest_discover_tests(sweep_tests DISCOVERY_TIMEOUT 60)
+set(SWEEP_CASES failures resume bad_input)
+if(MPI_C_FOUND)
+  set(SWEEP_MPIRUN ${MPIEXEC_EXECUTABLE})
+  list(APPEND SWEEP_CASES same)
+else()
+  set(SWEEP_MPIRUN "")
+  list(APPEND SWEEP_CASES same no_mpi)
+endif()
+foreach(case ${SWEEP_CASES})
+  add_test(NAME sweep.${case}
+           COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/sweep/sweep_test.py $<TARGET_FILE:masonry> ${CMAKE_CURRENT_SOURCE_DIR}/data/sweep
+                   ${CMAKE_CURRENT_BINARY_DIR}/sweep-work ${case} ${SWEEP_MPIRUN})
+  set_tests_properties(sweep.${case} PROPERTIES TIMEOUT 900)
+endforeach()
+
+# The browser viewer (issue 17): `masonry view` served and `--export`ed, opened in headless Chromium
+# (tests/web/viewer_check.js, playwright-core): a recorded arch collapse and the generated vault of
+# exports.run; bad input and a malformed GLB (tests/web/view_cli.sh). SKIP (77) without chromium.
+set(VIEWER_ARCH ${CMAKE_CURRENT_BINARY_DIR}/viewer-arch)
+add_test(NAME viewer.arch_run
+         COMMAND bash -c "rm -rf '${VIEWER_ARCH}' && '$<TARGET_FILE:masonry>' simulate '${PROJECT_SOURCE_DIR}/scenes/arch.json' --protocol point-load --record --out '${VIEWER_ARCH}' -q")
+set_tests_properties(viewer.arch_run PROPERTIES FIXTURES_SETUP viewer_arch TIMEOUT 300)
+add_test(NAME viewer.arch COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer_check.js $<TARGET_FILE:masonry> ${VIEWER_ARCH} --expect-blocks 20)
+add_test(NAME viewer.arch_export COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer_check.js $<TARGET_FILE:masonry> ${VIEWER_ARCH} --export --expect-blocks 20)
+set_tests_properties(viewer.arch viewer.arch_export PROPERTIES FIXTURES_REQUIRED viewer_arch SKIP_RETURN_CODE 77 TIMEOUT 600)
+add_test(NAME viewer.generated COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer_check.js $<TARGET_FILE:masonry> ${EXPORTS_RUN} --parts ${EXPORTS_RUN}/parts.json)
+add_test(NAME viewer.generated_export
+         COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/web/viewer_check.js $<TARGET_FILE:masonry> ${EXPORTS_RUN} --export --parts ${EXPORTS_RUN}/parts.json)
+set_tests_properties(viewer.generated viewer.generated_export PROPERTIES FIXTURES_REQUIRED exports_run SKIP_RETURN_CODE 77 TIMEOUT 600)
+add_test(NAME viewer.bad_input COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/web/view_cli.sh $<TARGET_FILE:masonry> ${CMAKE_CURRENT_BINARY_DIR}/viewer-cli)
+set_tests_properties(viewer.bad_input PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
