@@ -80,12 +80,13 @@ int run_blocks(const BlocksArgs& a) {
   gen::AtomicOutputDir out(a.out);
   if (fit) pipeline::write_fit_outputs(out, *fit, false);
   pipeline::write_block_outputs(out, sc, b, formats);
+  if (fit) pipeline::write_block_forces(out, *fit, b);
   out.write("report.json", pipeline::blocks_report(std::move(base), b).dump(2) + "\n");
   out.commit();
   ro.log("wrote " + a.out + "/{report.json, pattern.svg, render.png, parts.json, parts.csv" +
          (formats.count("stl") ? ", stl/" : "") + (formats.count("3mf") ? ", plates/" : "") +
          (formats.count("glb") ? ", blocks.glb" : "") + (formats.count("obj") ? ", blocks.obj" : "") +
-         (fit ? ", thrust.obj, form.svg, force.svg}" : "}"));
+         (fit ? ", thrust.obj, form.svg, force.svg, block_forces.json}" : "}"));
   return kExitOk;
 }
 

@@ -37,6 +37,9 @@ int run_target(const RunArgs& a, const std::string& text) {
   gen::AtomicOutputDir out(a.out);
   pipeline::write_fit_outputs(out, fit, true);
   pipeline::write_block_outputs(out, sc, b, formats);
+  pipeline::write_block_forces(out, fit, b);
+  if (t.statics->error.empty())
+    pipeline::write_interfaces(out, t.statics->assembly.assembly, t.statics->interfaces, t.statics->lp, "none");
   out.write("sequence.csv", sim::recording_csv(g.recording));
   out.write("collapse.glb", sim::recording_glb(g.assembly.assembly, g.recording));
   pipeline::write_frames(out, g.assembly.assembly, g.recording);
@@ -44,6 +47,7 @@ int run_target(const RunArgs& a, const std::string& text) {
   out.commit();
   ro.log("wrote " + a.out +
          "/{report.json, thrust.obj, diagrams.json, form.svg, force.svg, pattern.svg, render.png, parts.json, parts.csv, " +
+         "block_forces.json, " + (t.statics->error.empty() ? "interfaces.json, " : "") +
          "collapse.glb, sequence.csv, frame_*.png" + (formats.count("glb") ? ", blocks.glb" : "") +
          (formats.count("obj") ? ", blocks.obj" : "") + (formats.count("stl") ? ", stl/" : "") +
          (formats.count("3mf") ? ", plates/" : "") + "}");
@@ -62,6 +66,7 @@ int run_all(const RunArgs& a) {
   out.write("sequence.csv", sim::recording_csv(r.recording));
   out.write("collapse.glb", sim::recording_glb(sc.assembly, r.recording));
   out.write("equilibrium.svg", verify::rbe_svg(sc.assembly, r.interfaces, r.loaded, sc.name + " (point load)"));
+  pipeline::write_interfaces(out, sc.assembly, r.interfaces, r.unloaded, "none");
   pipeline::write_frames(out, sc.assembly, r.recording);
   out.commit();
   return a.fail_on_collapse && !r.load.release.stable ? kExitCollapsed : kExitOk;

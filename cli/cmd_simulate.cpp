@@ -26,6 +26,7 @@ int run_simulate(const SimArgs& a) {
   const pipeline::SimulateStage s = pipeline::run_simulate(sc, protocol, block, a.record, ro);
   gen::AtomicOutputDir out(a.out);
   out.write("report.json", pipeline::simulate_report(sc, s).dump(2) + "\n");
+  if (s.static_ok) pipeline::write_interfaces(out, sc.assembly, s.static_interfaces, s.static_result, s.static_load);
   if (a.record) {
     out.write("sequence.csv", sim::recording_csv(s.recording));
     out.write("sequence.json", sim::recording_json(s.recording));

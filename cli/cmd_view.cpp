@@ -30,7 +30,8 @@ struct ViewArgs {
 };
 
 // what the viewer reads, in the order it reads them
-const char* const kViewable[] = {"report.json", "parts.json", "collapse.glb", "blocks.glb", "form.svg", "force.svg", "pattern.svg", "equilibrium.svg"};
+const char* const kViewable[] = {"report.json", "parts.json", "collapse.glb", "blocks.glb", "form.svg", "force.svg", "pattern.svg", "equilibrium.svg",
+                                  "block_forces.json", "interfaces.json"};
 
 std::string slurp(const fs::path& p, const std::string& what) {
   std::ifstream in(p, std::ios::binary);

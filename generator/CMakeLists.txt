@@ -31,7 +31,7 @@ add_library(masonry::form ALIAS masonry_form)
 target_link_libraries(masonry_form PUBLIC masonry::core masonry::tna PRIVATE SuiteSparse::CHOLMOD CGAL::CGAL)
 
 add_library(masonry_blocks blocks/tessellation.cpp blocks/quad_mesh.cpp blocks/course_field.cpp blocks/stagger.cpp
-                           blocks/polygons.cpp blocks/block_info.cpp blocks/joint_axes.cpp blocks/solids.cpp blocks/solid_check_cgal.cpp)
+                           blocks/polygons.cpp blocks/block_info.cpp blocks/block_forces.cpp blocks/joint_axes.cpp blocks/solids.cpp blocks/solid_check_cgal.cpp)
 add_library(masonry::blocks ALIAS masonry_blocks)
 target_link_libraries(masonry_blocks PUBLIC masonry::core masonry::form PRIVATE CGAL::CGAL SuiteSparse::CHOLMOD)
 

@@ -1,9 +1,12 @@
 #include "pipeline/outputs.h"
 
+#include <array>
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <sstream>
 
+#include "generator/blocks/block_forces.h"
 #include "generator/core/errors.h"
 #include "generator/io/export.h"
 #include "generator/io/form_svg.h"
@@ -61,6 +64,74 @@ void write_block_outputs(gen::AtomicOutputDir& out, const gen::Scene& sc, const 
     }
   if (formats.count("glb")) out.write("blocks.glb", gen::blocks_glb(t, b.abutments, eo));
   if (formats.count("obj")) out.write("blocks.obj", gen::blocks_obj(t, b.abutments));
+}
+
+void write_block_forces(gen::AtomicOutputDir& out, const FitStage& fit, const BlocksStage& b) {
+  const auto forces = gen::block_thrust_forces(b.shell, fit.pf.topo, fit.net);
+  Json blocks = Json::array();
+  double lo = INFINITY, hi = 0.0;
+  for (size_t k = 0; k < forces.size(); ++k) {
+    const auto& f = forces[k];
+    blocks.push_back({{"id", b.shell.info[k].id}, {"mean_N", f.mean_N}, {"max_N", f.max_N}, {"edges", f.edges},
+                      {"nearest_edge", f.nearest >= 0 ? Json(f.nearest) : Json(nullptr)}});
+    lo = std::min(lo, f.mean_N), hi = std::max(hi, f.mean_N);
+  }
+  Json j = {{"format", "masonry-block-forces/1"},
+            {"source", "thrust network of the best fit (diagrams.json): mean and largest axial force |w_e| |e| of the edges "
+                       "whose midpoint lies in the block's plan polygon; nearest_edge: none does, the edge nearest its centroid"},
+            {"unit", "N"},
+            {"range_mean_N", forces.empty() ? Json(nullptr) : Json({lo, hi})},
+            {"blocks", blocks}};
+  out.write("block_forces.json", j.dump(1) + "\n");
+}
+
+void write_interfaces(gen::AtomicOutputDir& out, const gen::BlockAssembly& a, const std::vector<verify::Interface>& interfaces,
+                      const verify::RbeResult& r, const std::string& load) {
+  const bool valid = r.forces_valid && r.forces.size() == interfaces.size();
+  const double tiny = 1e-9 * std::max(r.total_weight_N, 1e-30);
+  Json list = Json::array();
+  int counts[4] = {0, 0, 0, 0};
+  for (size_t i = 0; i < interfaces.size(); ++i) {
+    const auto& I = interfaces[i];
+    Json poly = Json::array();
+    for (const auto& p : I.polygon) poly.push_back({p.x(), p.y(), p.z()});
+    Json e = {{"a", a.block_id(size_t(I.a))},
+              {"b", I.b >= 0 ? Json(a.block_id(size_t(I.b))) : Json(nullptr)},
+              {"support", I.b < 0 ? Json(a.support_id(size_t(-1 - I.b))) : Json(nullptr)},
+              {"area_m2", I.area},
+              {"normal", {I.normal.x(), I.normal.y(), I.normal.z()}},
+              {"polygon", poly}};
+    if (valid) {
+      const auto& F = r.forces[i];
+      const double shear = (F.resultant - F.resultant.dot(I.normal) * I.normal).norm();
+      const int s = F.hinge ? 1 : F.sliding ? 2 : F.normal_N <= tiny ? 3 : 0;
+      ++counts[s];
+      e["state"] = std::array<const char*, 4>{"compressed", "hinge", "sliding", "unloaded"}[size_t(s)];
+      e["normal_N"] = F.normal_N;
+      e["shear_N"] = shear;
+      e["resultant_N"] = {F.resultant.x(), F.resultant.y(), F.resultant.z()};
+      e["friction_use"] = F.normal_N > tiny && a.friction > 0 ? Json(shear / (a.friction * F.normal_N)) : Json(nullptr);
+      e["mean_stress_Pa"] = I.area > 0 ? Json(F.normal_N / I.area) : Json(nullptr);
+      e["eccentricity"] = F.eccentricity;
+      e["centre_of_pressure"] = {F.centre_of_pressure.x(), F.centre_of_pressure.y(), F.centre_of_pressure.z()};
+    } else {
+      e["state"] = "no_solution";
+    }
+    list.push_back(e);
+  }
+  Json j = {{"format", "masonry-interfaces/1"},
+            {"frame", "toolkit: x, y plan, z up, metres (glTF files of the run: (x, z, -y))"},
+            {"load", load},
+            {"status", r.status},
+            {"feasible", r.feasible},
+            {"forces_valid", valid},
+            {"solver", r.solver},
+            {"friction", a.friction},
+            {"total_weight_N", r.total_weight_N},
+            {"load_factor", load == "none" ? Json(nullptr) : Json(r.load_factor)},
+            {"counts", {{"compressed", counts[0]}, {"hinge", counts[1]}, {"sliding", counts[2]}, {"unloaded", counts[3]}}},
+            {"interfaces", list}};
+  out.write("interfaces.json", j.dump(1) + "\n");
 }
 
 void write_frames(gen::AtomicOutputDir& out, const sim::Assembly& a, const sim::Recording& rec) {

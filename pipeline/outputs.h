@@ -20,6 +20,15 @@ void write_form_outputs(gen::AtomicOutputDir& out, const FormStage& f);
 /// pose, plates/plate_01.3mf + .svg map…, blocks.glb, blocks.obj).
 void write_block_outputs(gen::AtomicOutputDir& out, const gen::Scene& sc, const BlocksStage& b,
                          const std::set<std::string>& formats);
+/// block_forces.json: the force through each block from the fit's thrust network
+/// (gen::block_thrust_forces), blocks named by their parts.json id. Format in README "Formats".
+void write_block_forces(gen::AtomicOutputDir& out, const FitStage& fit, const BlocksStage& b);
+/// interfaces.json: every interface of a static LP solution with its polygon (toolkit frame, Z
+/// up, metres), forces (the resultant acts on block a) and state (compressed, hinge, sliding, unloaded; "no_solution" when the
+/// LP found none), bodies named as in every other file of the run (BlockAssembly::block_id /
+/// support_id). `load`: the load pattern solved, as the report names it.
+void write_interfaces(gen::AtomicOutputDir& out, const gen::BlockAssembly& a, const std::vector<verify::Interface>& interfaces,
+                      const verify::RbeResult& r, const std::string& load);
 /// frame_00.png ... frame_05.png of a recording.
 void write_frames(gen::AtomicOutputDir& out, const sim::Assembly& a, const sim::Recording& rec);
 

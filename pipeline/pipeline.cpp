@@ -516,8 +516,9 @@ SimulateStage run_simulate(const sim::AssemblyScene& sc, Protocol protocol, int 
     const auto pattern = protocol == Protocol::Formwork    ? verify::LoadPattern::None
                          : protocol == Protocol::PointLoad ? verify::LoadPattern::PointLoad
                                                            : verify::LoadPattern::Horizontal;
-    const auto ifs = verify::find_interfaces(sc.assembly);
-    s.static_result = verify::solve_rbe(sc.assembly, ifs, pattern, block >= 0 ? block : sc.assembly.load_block);
+    s.static_interfaces = verify::find_interfaces(sc.assembly);
+    s.static_result = verify::solve_rbe(sc.assembly, s.static_interfaces, pattern, block >= 0 ? block : sc.assembly.load_block);
+    s.static_load = protocol == Protocol::Formwork ? "none" : protocol == Protocol::PointLoad ? "point" : "tilt";
     s.static_ok = true;
   } catch (const std::exception& e) {
     s.static_error = std::string("static verifier: ") + e.what();

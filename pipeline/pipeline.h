@@ -205,7 +205,9 @@ struct SimulateStage {
   sim::Recording recording;             ///< filled when asked for
   double wall_s = 0.0;
   bool static_ok = false;               ///< the static LP ran
-  verify::RbeResult static_result;
+  verify::RbeResult static_result;      ///< self-weight (formwork), at the largest point load or tilt factor
+  std::vector<verify::Interface> static_interfaces;
+  std::string static_load;              ///< "none" | "point" | "tilt": the LP's load pattern
   std::string static_error;             ///< why it did not (then a warning of the report)
 };
 SimulateStage run_simulate(const sim::AssemblyScene& sc, Protocol protocol, int block, bool record, const RunOptions& ro);

@@ -281,6 +281,40 @@ TEST(Verify, ArchVerdictsAndLoadFactor) {
             masonry::kExitUsage);  // a command-line error, like any bad option value
 }
 
+// interfaces.json against statics: the resultants the supports give the blocks add up to the
+// total weight (self-weight) or to (1 + λ) times it (a vertical point load of λ × weight), with
+// no net horizontal force; every block's own interfaces balance its share; states match the
+// report's hinge and sliding counts.
+TEST(Verify, InterfacesFileIsAnEquilibriumOfTheWholeArch) {
+  const std::string scene = masonry::test::scene_path("arch.json");
+  for (const std::string load : {"none", "point:5"}) {
+    const fs::path out = fresh_dir("verify-interfaces-" + load.substr(0, 4));
+    ASSERT_EQ(run("verify " + scene + " --out " + out.string() + " -q --load " + load).code, 0);
+    const auto rep = nlohmann::json::parse(slurp(out / "report.json"));
+    const auto j = nlohmann::json::parse(slurp(out / "interfaces.json"));
+    ASSERT_EQ(j["interfaces"].size(), rep["interfaces"].get<size_t>());
+    ASSERT_TRUE(j["forces_valid"].get<bool>());
+    const double W = j["total_weight_N"].get<double>(), lambda = load == "none" ? 0.0 : j["load_factor"].get<double>();
+    EXPECT_NEAR(W, rep["total_weight_N"].get<double>(), 1e-9 * W);
+    double sum[3] = {0, 0, 0};
+    int hinges = 0, sliding = 0;
+    for (const auto& f : j["interfaces"]) {
+      hinges += f["state"] == "hinge", sliding += f["state"] == "sliding";
+      ASSERT_GE(f["polygon"].size(), 3u);
+      if (!f["b"].is_null()) continue;  // a block against a support: the support's push on the block
+      for (int k = 0; k < 3; ++k) sum[k] += f["resultant_N"][size_t(k)].get<double>();
+    }
+    EXPECT_NEAR(sum[0], 0.0, 1e-6 * W) << load;
+    EXPECT_NEAR(sum[1], 0.0, 1e-6 * W) << load;
+    EXPECT_NEAR(sum[2], (1 + lambda) * W, 1e-6 * W) << load;
+    EXPECT_EQ(hinges, rep["hinges"].get<int>());
+    EXPECT_EQ(sliding, rep["sliding"].get<int>());
+    if (load != "none") {
+      EXPECT_GE(hinges, 3) << "a four-hinge mechanism at the limit load";
+    }
+  }
+}
+
 // A target scene: the pipeline to blocks, then both static verdicts on the generated blocks.
 // Planar joints make every shared side face one contact polygon: no block is left without an
 // interface, the LP finds an equilibrium, the contact model stands under self-weight and falls
@@ -308,6 +342,13 @@ TEST(Verify, TargetSceneGetsBothStaticVerdictsOnItsGeneratedBlocks) {
   ASSERT_TRUE(st["min_friction"].is_number());
   EXPECT_GT(st["min_friction"].get<double>(), 0.0);
   EXPECT_LE(st["min_friction"].get<double>(), 0.8);
+  // the viewer's files: every block's force through it (the fit), the LP's interfaces
+  const auto forces = nlohmann::json::parse(slurp(out / "block_forces.json"));
+  ASSERT_EQ(forces["blocks"].size(), rep["blocks"].get<size_t>());
+  for (const auto& b : forces["blocks"]) EXPECT_GT(b["mean_N"].get<double>(), 0.0) << b;
+  const auto ifs = nlohmann::json::parse(slurp(out / "interfaces.json"));
+  EXPECT_EQ(ifs["interfaces"].size(), st["interfaces"].get<size_t>());
+  EXPECT_TRUE(ifs["feasible"].get<bool>());
   const fs::path twisted = fresh_dir("verify-twisted");
   const RunResult t = run("verify " + scene + " --out " + twisted.string() + small + " --set blocks.planar_joints=false");
   EXPECT_EQ(t.code, masonry::kExitInvalidInput);

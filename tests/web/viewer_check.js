@@ -4,12 +4,14 @@
 //
 // usage: node viewer_check.js MASONRY DIR [--export] [--expect-blocks N | --parts parts.json]
 //                             [--expect-error TEXT] [--screenshot OUT.png] [--fps-seconds S]
-//                             [--colour course|mass|supported|failure] [--time FRACTION] [--diagram-shot OUT.png] [--play]
+//                             [--colour course|mass|supported|failure|force|interfaces] [--time FRACTION] [--diagram-shot OUT.png] [--play]
 // (the last three set up the screenshot: colour mode, time as a fraction of the recording, and a
 // picture of the diagram panel; --play measures fps while the recording plays)
 // Checks: window.__viewer is ready without error; its block count is N (or parts.json's); with a
 // recorded collapse the duration is > 0 and a scrubbed frame differs from frame 0; a click at a
 // block's projected centre selects that block; the picture is not blank (luminance variance).
+// With block_forces.json / interfaces.json in DIR: every block has its force, the interface
+// count and the counts by state are the file's, and each of the two modes changes the picture.
 // --expect-error: the page must instead show an error containing TEXT (malformed GLB).
 // Prints ONE JSON line; exit 0 ok, 1 a check failed, 2 usage, 77 chromium / node_modules missing.
 'use strict';
@@ -154,6 +156,35 @@ async function picture(page) {
       check(changed >= 100, `a scrubbed frame differs from frame 0 (${changed} pixels changed by > 12 levels)`);
       await page.evaluate(() => window.__viewer.setColour('failure'));
     }
+    // the fit's force through each block, and the static LP per interface
+    const course = await (async () => { await page.evaluate(() => window.__viewer.setColour('course')); return picture(page); })();
+    const differs = (a, b) => { let n = 0; for (let i = 0; i < a.grey.length; ++i) if (Math.abs(a.grey[i] - b.grey[i]) > 12) ++n; return n; };
+    const forcesFile = path.join(dir, 'block_forces.json');
+    if (fs.existsSync(forcesFile)) {
+      const f = JSON.parse(fs.readFileSync(forcesFile, 'utf8'));
+      const n = await page.evaluate(() => window.__viewer.forceBlocks);
+      check(n === v.blocks && f.blocks.length === v.blocks, `every block has its force through it (${n} of ${v.blocks}; file ${f.blocks.length})`);
+      await page.evaluate(() => window.__viewer.setColour('force'));
+      const changed = differs(course, await picture(page));
+      result.force_changed_pixels = changed;
+      check(changed >= 100, `colouring by force changes the picture (${changed} pixels)`);
+    }
+    const ifFile = path.join(dir, 'interfaces.json');
+    if (fs.existsSync(ifFile)) {
+      const f = JSON.parse(fs.readFileSync(ifFile, 'utf8'));
+      const w = await page.evaluate(() => ({ n: window.__viewer.interfaces, counts: window.__viewer.interfaceCounts }));
+      const want = {};
+      for (const x of f.interfaces) want[x.state] = (want[x.state] || 0) + 1;
+      result.interface_counts = w.counts;
+      check(w.n === f.interfaces.length && w.n > 0, `${f.interfaces.length} interfaces drawn (viewer: ${w.n})`);
+      check(JSON.stringify(Object.entries(w.counts || {}).sort()) === JSON.stringify(Object.entries(want).sort()),
+            `interface states as in the file (${JSON.stringify(want)})`);
+      await page.evaluate(() => window.__viewer.setColour('interfaces'));
+      const changed = differs(course, await picture(page));
+      result.interfaces_changed_pixels = changed;
+      check(changed >= 100, `the interface view changes the picture (${changed} pixels)`);
+    }
+    await page.evaluate(() => window.__viewer.setColour('course'));
     // reciprocal diagrams: hovering edge k of the form diagram lights edge k of the force diagram
     const d = await page.evaluate(() => {
       const figs = [...document.querySelectorAll('#diagrams figure')];

@@ -1,8 +1,10 @@
 // The masonry viewer (issue 17): one output folder of `masonry run | blocks | simulate --record`,
 // served by `masonry view DIR` or embedded in one HTML file by `masonry view DIR --export`.
 // Shows blocks.glb / collapse.glb (glTF is +Y up, metres) with orbit controls, ground and supports;
-// colours blocks by course, mass, support or failure order; a click shows a block's data; the
-// collapse plays on a timeline; form/force/pattern diagrams and the report sit in side panels.
+// colours blocks by course, mass, support, failure order or the force through the block (the fit's
+// thrust network, block_forces.json), or shows the static LP's interfaces by state
+// (interfaces.json); a click shows a block's data; the collapse plays on a timeline;
+// form/force/pattern diagrams and the report sit in side panels.
 // Publishes window.__viewer = {ready, error, blocks, animationDuration, selected, fps, ...} for
 // tests and scripts (tests/web/viewer_check.js).
 import * as THREE from 'three';
@@ -10,7 +12,7 @@ import { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 
 const state = { ready: false, error: null, blocks: 0, animationDuration: 0, selected: null, fps: 0, time: 0,
-                colourBy: 'course', files: [] };
+                colourBy: 'course', files: [], forceBlocks: 0, interfaces: 0, interfaceCounts: null };
 window.__viewer = state;
 
 // ---- data: the server's /files/, or the files embedded by --export -------------------------
@@ -70,6 +72,10 @@ const merged = { mesh: null, parts: [] };  // parts: {id, geometry, offset, coun
 const blocks = new Map();  // id → {object, material, info}
 let parts = new Map();     // id → parts.json entry
 let failureTime = new Map();
+let blockForce = new Map();  // id → block_forces.json entry (mean_N, max_N, edges)
+// interfaces.json drawn as one mesh of polygons (at the designed geometry, t = 0), shown in the
+// 'interfaces' mode with the blocks translucent
+const overlay = { mesh: null, byBlock: new Map(), data: null };
 
 function resize() {
   if (!renderer) return;
@@ -103,6 +109,13 @@ function colourOf(id, by, range) {
   if (by === 'course' && i.course !== undefined) return new THREE.Color(palette[i.course % palette.length]);
   if (by === 'mass' && i.mass_kg !== undefined) return ramp((i.mass_kg - range.mass[0]) / Math.max(range.mass[1] - range.mass[0], 1e-12));
   if (by === 'supported') return new THREE.Color(i.supported ? 0xe15759 : 0xbab0ac);
+  if (by === 'force') {
+    const f = blockForce.get(id);
+    if (!f) return new THREE.Color(0xd0d0d0);
+    const l = Math.log(Math.max(f.mean_N, range.force[0])), lo = Math.log(range.force[0]), hi = Math.log(range.force[1]);
+    return ramp((l - lo) / Math.max(hi - lo, 1e-12));
+  }
+  if (by === 'interfaces') return new THREE.Color(0xbab0ac);
   if (by === 'failure') {
     const t = failureTime.get(id);
     return t === undefined ? new THREE.Color(0xd0d0d0) : ramp((t - range.failure[0]) / Math.max(range.failure[1] - range.failure[0], 1e-9));
@@ -162,7 +175,14 @@ function recolour() {
   const by = state.colourBy;
   const masses = [...blocks.keys()].map(id => info(id).mass_kg).filter(v => v !== undefined);
   const times = [...failureTime.values()];
-  const range = { mass: [Math.min(...masses), Math.max(...masses)], failure: [Math.min(...times), Math.max(...times)] };
+  const forces = [...blockForce.values()].map(f => f.mean_N).filter(v => v > 0);
+  const range = { mass: [Math.min(...masses), Math.max(...masses)], failure: [Math.min(...times), Math.max(...times)],
+                  force: [Math.min(...forces), Math.max(...forces)] };
+  if (merged.mesh) {
+    const m = merged.mesh.material, see = by === 'interfaces';
+    if (m.transparent !== see) { m.transparent = see; m.opacity = see ? 0.18 : 1; m.depthWrite = !see; m.needsUpdate = true; }
+  }
+  if (overlay.mesh) overlay.mesh.visible = by === 'interfaces';
   const colours = new Map();
   for (const id of blocks.keys()) {
     const c = colourOf(id, by, range);
@@ -178,7 +198,12 @@ function recolour() {
   }
   const legend = {
     course: 'colour: course (10 colours, repeating)', mass: `colour: mass ${fmt(range.mass[0])} (blue) … ${fmt(range.mass[1])} kg (red)`,
-    supported: 'red: supported blocks', failure: `colour: time a block first moves 1 % of the span, ${fmt(range.failure[0])} s (blue) … ${fmt(range.failure[1])} s (red); grey: never` };
+    supported: 'red: supported blocks',
+    force: `colour: force through the block (thrust network of the fit), ${fmt(range.force[0])} N (blue) … ${fmt(range.force[1])} N (red), log scale`,
+    interfaces: overlay.data ? `static LP (${overlay.data.load === 'none' ? 'self-weight' : overlay.data.load}, ${overlay.data.status}): ` +
+      (overlay.data.forces_valid ? 'red hinge, orange sliding, white unloaded, blue compressed (darker: larger normal force); at t = 0'
+                                 : 'no equilibrium: interfaces magenta') : '',
+    failure: `colour: time a block first moves 1 % of the span, ${fmt(range.failure[0])} s (blue) … ${fmt(range.failure[1])} s (red); grey: never` };
   $('legend').textContent = legend[by] || '';
 }
 
@@ -197,6 +222,44 @@ function failureOrder(clip, span) {
     }
   }
   return out;
+}
+
+// ---- static LP interfaces (interfaces.json, toolkit frame Z up → glTF (x, z, -y)) -----------
+function buildInterfaces(data) {
+  overlay.data = data;
+  const list = data.interfaces || [];
+  let tris = 0;
+  for (const f of list) tris += Math.max(f.polygon.length - 2, 0);
+  const pos = new Float32Array(9 * tris), col = new Float32Array(9 * tris);
+  const normals = list.filter(f => f.state === 'compressed').map(f => f.normal_N).filter(v => v > 0);
+  const lo = Math.log(Math.min(...normals)), hi = Math.log(Math.max(...normals));
+  const counts = {};
+  let at = 0;
+  for (const f of list) {
+    counts[f.state] = (counts[f.state] || 0) + 1;
+    for (const id of [f.a, f.b]) if (id !== null && id !== undefined) {
+      if (!overlay.byBlock.has(id)) overlay.byBlock.set(id, {});
+      const c = overlay.byBlock.get(id); c[f.state] = (c[f.state] || 0) + 1;
+    }
+    let c;
+    if (f.state === 'hinge') c = new THREE.Color(0xd62728);
+    else if (f.state === 'sliding') c = new THREE.Color(0xff7f0e);
+    else if (f.state === 'unloaded') c = new THREE.Color(0xffffff);
+    else if (f.state === 'no_solution') c = new THREE.Color(0xc000c0);
+    else c = new THREE.Color().setHSL(0.6, 0.8, 0.78 - 0.5 * (hi > lo ? (Math.log(f.normal_N) - lo) / (hi - lo) : 0.5));
+    const P = f.polygon.map(p => [p[0], p[2], -p[1]]);
+    for (let k = 1; k + 1 < P.length; ++k)
+      for (const q of [P[0], P[k], P[k + 1]]) { pos.set(q, 3 * at); col.set([c.r, c.g, c.b], 3 * at); ++at; }
+  }
+  const g = new THREE.BufferGeometry();
+  g.setAttribute('position', new THREE.BufferAttribute(pos, 3));
+  g.setAttribute('color', new THREE.BufferAttribute(col, 3));
+  overlay.mesh = new THREE.Mesh(g, new THREE.MeshBasicMaterial({ vertexColors: true, side: THREE.DoubleSide }));
+  overlay.mesh.visible = false;
+  overlay.mesh.renderOrder = -1;  // drawn before the translucent blocks
+  scene.add(overlay.mesh);
+  state.interfaces = list.length;
+  state.interfaceCounts = counts;
 }
 
 // ---- selection -----------------------------------------------------------------------------
@@ -220,7 +283,10 @@ function select(id) {
     const i = info(id);
     const keys = ['id', 'name', 'course', 'mass_kg', 'volume_m3', 'neighbours', 'supported', 'convex', 'friction'];
     el.innerHTML = '<table>' + keys.filter(k => i[k] !== undefined).map(k => `<tr><td>${k}</td><td>${fmt(i[k])}</td></tr>`).join('') +
-      (failureTime.has(id) ? `<tr><td>moves at</td><td>${fmt(failureTime.get(id))} s</td></tr>` : '') + '</table>';
+      (failureTime.has(id) ? `<tr><td>moves at</td><td>${fmt(failureTime.get(id))} s</td></tr>` : '') +
+      (blockForce.has(id) ? `<tr><td>force (fit)</td><td>${fmt(blockForce.get(id).mean_N)} N mean, ${fmt(blockForce.get(id).max_N)} N max</td></tr>` : '') +
+      (overlay.byBlock.has(id) ? `<tr><td>interfaces (LP)</td><td>${Object.entries(overlay.byBlock.get(id)).map(([k, n]) => `${n} ${k}`).join(', ')}</td></tr>` : '') +
+      '</table>';
   }
   recolour();
 }
@@ -307,6 +373,10 @@ async function load() {
     const p = JSON.parse(await fileText('parts.json'));
     parts = new Map((p.parts || []).map(x => [x.id, x]));
   }
+  if (m.files.includes('block_forces.json')) {
+    const f = JSON.parse(await fileText('block_forces.json'));
+    blockForce = new Map((f.blocks || []).map(x => [x.id, x]));
+  }
   await diagramPanels(m.files);
   const model = m.files.includes('collapse.glb') ? 'collapse.glb' : m.files.includes('blocks.glb') ? 'blocks.glb' : null;
   if (!model) throw new Error('no blocks.glb or collapse.glb in this folder');
@@ -344,6 +414,10 @@ async function load() {
   $('colour').value = state.colourBy;
   for (const opt of $('colour').options) if (opt.value === 'course' && !hasCourse) opt.disabled = true;
   for (const opt of $('colour').options) if (opt.value === 'failure' && !mixer) opt.disabled = true;
+  state.forceBlocks = [...blocks.keys()].filter(id => blockForce.has(id)).length;
+  for (const opt of $('colour').options) if (opt.value === 'force' && !state.forceBlocks) opt.disabled = true;
+  if (m.files.includes('interfaces.json')) buildInterfaces(JSON.parse(await fileText('interfaces.json')));
+  for (const opt of $('colour').options) if (opt.value === 'interfaces' && !overlay.mesh) opt.disabled = true;
   buildMerged();
   setTime(0);
   resize();
