@@ -23,7 +23,7 @@ if(MASONRY_FUZZ)
     message(FATAL_ERROR "MASONRY_FUZZ needs clang (scripts/fuzz.sh configures it)")
   endif()
   # every library instrumented for coverage and checked by ASan + UBSan; the targets add the driver
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer ${MASONRY_UBSAN_RECOVER})
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # Fuzzes the input readers with libFuzzer (issue "Hostile and careless input"):
 #   scripts/fuzz.sh [SECONDS] [TARGET...]
-# builds tests/fuzz in build-fuzz/ (clang, ASan + UBSan + coverage on every library), then runs
+# builds tests/fuzz in build-asan/ (clang, ASan + UBSan + coverage on every library: the build of
+# scripts/test.sh --sanitize, configured by scripts/configure.sh build-asan), then runs
 # each target (default: all six) for SECONDS (default 60) on its seed corpus: the committed
 # entries of tests/fuzz/corpus/<target>/ (seeds and every crash found so far: they replay first)
 # plus the matching files of scenes/ and tests/data/. Fails on any crash, leak, timeout (20 s per
 # input), out-of-memory (3 GB) or non-input-error exception; the reproducer is left in
-# build-fuzz/findings/<target>/ (copy it into tests/fuzz/corpus/<target>/ once fixed).
+# build-asan/fuzz/findings/<target>/ (copy it into tests/fuzz/corpus/<target>/ once fixed).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds="${1:-60}"
@@ -14,11 +15,9 @@ shift || true
 targets=("$@")
 [ ${#targets[@]} -gt 0 ] || targets=(fuzz_scene fuzz_form_file fuzz_mesh fuzz_heightmap fuzz_assembly fuzz_sweep)
 bash scripts/setup.sh
-if [ ! -f build-fuzz/build.ninja ]; then
-  cmake -S . -B build-fuzz -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-        -DMASONRY_FUZZ=ON -DMASONRY_BUILD_TESTS=OFF -DMASONRY_BUILD_BENCHMARKS=OFF > /dev/null
-fi
-cmake --build build-fuzz -j 2 --target fuzzers
+bash scripts/configure.sh build-asan
+cmake --build build-asan -j 2 --target fuzzers
+out=build-asan/fuzz
 
 seeds() {  # the read-only seed folders and files of one target
   case "$1" in
@@ -31,19 +30,19 @@ seeds() {  # the read-only seed folders and files of one target
   esac
 }
 
-export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:symbolize=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:symbolize=1 UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$PWD/tests/ubsan.supp"
 export LSAN_OPTIONS="suppressions=$PWD/tests/fuzz/lsan.supp:print_suppressions=0"
 failed=0
 summary=()
 for t in "${targets[@]}"; do
-  work="build-fuzz/corpus/$t" findings="build-fuzz/findings/$t" seed="build-fuzz/seeds/$t"
+  work="$out/corpus/$t" findings="$out/findings/$t" seed="$out/seeds/$t"
   mkdir -p "$work" "$findings" "$seed" "tests/fuzz/corpus/$t"
   rm -f "$seed"/*
   while read -r f; do [ -n "$f" ] && cp "$f" "$seed/$(echo "$f" | tr / _)"; done < <(seeds "$t")
   echo "== $t: ${seconds} s ($(ls "tests/fuzz/corpus/$t" | wc -l) committed + $(ls "$seed" | wc -l) seed inputs) ==" >&2
-  log="build-fuzz/$t.log"
+  log="$out/$t.log"
   set +e
-  "build-fuzz/tests/fuzz/$t" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=3000 -max_len=65536 \
+  "build-asan/tests/fuzz/$t" -max_total_time="$seconds" -timeout=20 -rss_limit_mb=3000 -max_len=65536 \
       -dict=tests/fuzz/json.dict -artifact_prefix="$findings/" -print_final_stats=1 \
       "$work" "tests/fuzz/corpus/$t" "$seed" > "$log" 2>&1
   rc=$?

@@ -1,4 +1,4 @@
-# libFuzzer targets (clang only: scripts/fuzz.sh configures build-fuzz with clang, ASan + UBSan and
+# libFuzzer targets (clang only: scripts/configure.sh build-asan configures the clang build with ASan + UBSan and
 # -fsanitize=fuzzer-no-link on every library, so coverage guides the fuzzer through our readers).
 # Seed corpora: tests/fuzz/corpus/<target>/ (scenes/ and tests/data/ files, and every crash found).
 set(MASONRY_FUZZ_TARGETS fuzz_scene fuzz_form_file fuzz_mesh fuzz_heightmap fuzz_assembly fuzz_sweep)

@@ -152,12 +152,20 @@ function buildMerged() {
   bake();
 }
 const _v = new THREE.Vector3(), _n = new THREE.Matrix3();
+// Only blocks whose world matrix changed since the last bake are re-baked (a collapse moves few
+// blocks in most frames; a block at rest costs one matrix comparison).
 function bake() {
   if (!merged.mesh) return;
   scene.updateMatrixWorld(true);
   const pos = merged.mesh.geometry.attributes.position, nor = merged.mesh.geometry.attributes.normal;
+  let changed = 0;
+  const ranges = [];
   for (const p of merged.parts) {
     const m = p.mesh.matrixWorld, lp = p.mesh.geometry.attributes.position, ln = p.mesh.geometry.attributes.normal;
+    if (p.baked && p.baked.equals(m)) continue;
+    p.baked = (p.baked || new THREE.Matrix4()).copy(m);
+    ++changed;
+    ranges.push([3 * p.offset, 3 * p.count]);
     _n.getNormalMatrix(m);
     for (let i = 0; i < p.count; ++i) {
       _v.fromBufferAttribute(lp, i).applyMatrix4(m);
@@ -166,9 +174,15 @@ function bake() {
       nor.setXYZ(p.offset + i, _v.x, _v.y, _v.z);
     }
   }
+  state.rebaked = changed;
+  if (!changed) return;
+  // a few blocks moved: upload their vertex ranges only; many: the whole buffers
+  for (const a of [pos, nor]) {
+    a.clearUpdateRanges();
+    if (ranges.length <= 64) for (const [start, count] of ranges) a.addUpdateRange(start, count);
+  }
   pos.needsUpdate = true;
   nor.needsUpdate = true;
-  merged.mesh.geometry.computeBoundingSphere();
 }
 
 function recolour() {
