@@ -118,6 +118,12 @@ struct Row {
 };
 
 // series label: scene, stage and the grid parameters that are not numbers (e.g. a preset)
+// The scene entry a results line names (s.scenes.end(): none, e.g. a line of an edited sweep).
+std::vector<SceneEntry>::const_iterator scene_of(const Sweep& s, const Json& line) {
+  const std::string label = line.value("scene", "");
+  return std::find_if(s.scenes.begin(), s.scenes.end(), [&](const SceneEntry& e) { return e.label == label; });
+}
+
 std::string series_of(const Sweep& s, const Json& line, const std::string& axis) {
   std::string label = line.value("scene", "") + " · " + line.value("stage", "");
   for (const auto& k : s.grid_keys)
@@ -187,7 +193,7 @@ void write_summaries(const Sweep& s, const std::vector<Json>& results, const Jso
   std::map<std::pair<int, int>, std::vector<const Json*>> by;
   for (const Json* r : rows) {
     const Json& j = *r;
-    const auto it = std::find_if(s.scenes.begin(), s.scenes.end(), [&](const SceneEntry& e) { return e.label == j.value("scene", ""); });
+    const auto it = scene_of(s, j);
     const auto st = std::find_if(s.stages.begin(), s.stages.end(), [&](const Stage& e) { return e.name == j.value("stage", ""); });
     by[{static_cast<int>(it - s.scenes.begin()), static_cast<int>(st - s.stages.begin())}].push_back(r);
   }
@@ -289,7 +295,7 @@ void write_summaries(const Sweep& s, const std::vector<Json>& results, const Jso
   for (const Json* r : rows) {
     const Json& j = *r;
     if (j.value("status", "") != "ok" || !j["report"].is_object()) continue;
-    const auto it = std::find_if(s.scenes.begin(), s.scenes.end(), [&](const SceneEntry& e) { return e.label == j.value("scene", ""); });
+    const auto it = scene_of(s, j);
     if (it == s.scenes.end()) continue;
     for (const auto& [k, ref] : it->reference.items()) {
       if (!j["report"].contains(k)) continue;

@@ -38,7 +38,6 @@ std::vector<BlockForce> block_thrust_forces(const ShellBlocks& t, const TnaTopol
     edge_id.push_back(int(e));
   }
   if (mid.empty()) return out;
-  std::vector<double> sum(out.size(), 0.0);
   for (size_t b = 0; b < t.info.size(); ++b) {
     const auto& ids = t.info[b].polygon;
     if (ids.size() < 3) continue;
@@ -50,22 +49,22 @@ std::vector<BlockForce> block_thrust_forces(const ShellBlocks& t, const TnaTopol
       lo = lo.cwiseMin(p), hi = hi.cwiseMax(p), c += p;
     }
     c /= double(ids.size());
-    double nearest = std::numeric_limits<double>::infinity();
+    double nearest = std::numeric_limits<double>::infinity(), sum = 0.0;
+    size_t nearest_k = 0;
     for (size_t k = 0; k < mid.size(); ++k) {
       const Eigen::Vector2d& m = mid[k];
       const double d2 = (m - c).squaredNorm();
-      if (d2 < nearest) nearest = d2, out[b].nearest = edge_id[k];
+      if (d2 < nearest) nearest = d2, nearest_k = k;
       if ((m.array() < lo.array()).any() || (m.array() > hi.array()).any() || !inside(poly, m)) continue;
       ++out[b].edges;
-      sum[b] += force[k];
+      sum += force[k];
       out[b].max_N = std::max(out[b].max_N, force[k]);
     }
     if (out[b].edges > 0) {
-      out[b].mean_N = sum[b] / out[b].edges;
-      out[b].nearest = -1;
-    } else if (out[b].nearest >= 0) {
-      const size_t k = size_t(std::find(edge_id.begin(), edge_id.end(), out[b].nearest) - edge_id.begin());
-      out[b].mean_N = out[b].max_N = force[k];
+      out[b].mean_N = sum / out[b].edges;
+    } else {
+      out[b].nearest = edge_id[nearest_k];
+      out[b].mean_N = out[b].max_N = force[nearest_k];
     }
   }
   return out;
