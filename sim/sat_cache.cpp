@@ -6,6 +6,7 @@
 #include <BulletCollision/CollisionShapes/btConvexPolyhedron.h>
 #include <BulletCollision/NarrowPhaseCollision/btPolyhedralContactClipping.h>
 
+#include <algorithm>
 #include <cmath>
 #include <new>
 
@@ -93,7 +94,7 @@ class CachedSatAlgorithm : public btActivatingCollisionAlgorithm {
     } else if (reusable(shape0, rel)) {
       ++reuses_;
       ++params_.stats.reused;
-      sep = trA.getBasis() * axis_local_;
+      sep = (axis_on_b_ ? trB : trA).getBasis() * axis_local_;
       overlap = !separates(hullA, hullB, trA, trB, sep);  // as Bullet's TestSepAxis along the cached axis
       if (overlap && edge_point_) {
         const btVector3 n = trA.getBasis() * edge_normal_local_;
@@ -117,9 +118,15 @@ class CachedSatAlgorithm : public btActivatingCollisionAlgorithm {
       separated_ = !overlap && find_separating_direction(hullA, hullB, trA, trB, separating_local_);
       shape0_ = shape0;
       if (valid_) {
-        axis_local_ = trA.getBasis().transpose() * sep;
+        // A face axis is a face normal of A or of B: kept in its owner's frame, so that a reuse
+        // gives that face's normal at the current pose exactly. An edge-edge axis (a cross
+        // product of edges of both) is kept in A's frame: off by at most the relative rotation.
+        axis_on_b_ = !face_axis_of(hullA, trA, sep) && face_axis_of(hullB, trB, sep);
+        axis_local_ = (axis_on_b_ ? trB : trA).getBasis().transpose() * sep;
         rel_ = rel;
         reuses_ = 0;
+        radius_b_ = 0;
+        for (int v = 0; v < hullB.m_vertices.size(); ++v) radius_b_ = std::max(radius_b_, double(hullB.m_vertices[v].length()));
       }
     }
     if (overlap) {
@@ -141,12 +148,22 @@ class CachedSatAlgorithm : public btActivatingCollisionAlgorithm {
   }
 
  private:
+  // Reusable while no point of B has moved relative to A by more than tolerance_m since the
+  // last full test: |Δt| + θ r_B bounds it (θ the relative rotation, r_B B's largest vertex
+  // distance from its origin), so the rotation allowed is the translation's over the size.
   bool reusable(const btCollisionShape* shape0, const btTransform& rel) const {
     if (!valid_ || shape0 != shape0_ || reuses_ >= params_.refresh_steps) return false;
-    if ((rel.getOrigin() - rel_.getOrigin()).length() > params_.tolerance_m) return false;
     const btQuaternion dq = rel.getRotation() * rel_.getRotation().inverse();
     const double angle = 2.0 * std::acos(std::min(1.0, std::abs(double(dq.getW()))));
-    return angle <= params_.tolerance_rad;
+    return double((rel.getOrigin() - rel_.getOrigin()).length()) + angle * radius_b_ <= params_.tolerance_m;
+  }
+  // True when world direction `sep` is (±) the normal of one of `hull`'s faces at pose `tr`.
+  static bool face_axis_of(const btConvexPolyhedron& hull, const btTransform& tr, const btVector3& sep) {
+    for (int f = 0; f < hull.m_faces.size(); ++f) {
+      const btVector3 n = tr.getBasis() * btVector3(hull.m_faces[f].m_plane[0], hull.m_faces[f].m_plane[1], hull.m_faces[f].m_plane[2]);
+      if (std::abs(double(n.dot(sep))) >= 1.0 - 1e-12) return true;
+    }
+    return false;
   }
 
   btPersistentManifold* manifold_ = nullptr;
@@ -158,7 +175,9 @@ class CachedSatAlgorithm : public btActivatingCollisionAlgorithm {
   bool separated_ = false;            // the last full test found the hulls apart ...
   btVector3 separating_local_{0, 0, 1};  // ... along this direction (A's frame)
   const btCollisionShape* shape0_ = nullptr;
-  btVector3 axis_local_{0, 0, 1};
+  btVector3 axis_local_{0, 0, 1};     // in A's frame, or in B's when axis_on_b_
+  bool axis_on_b_ = false;
+  double radius_b_ = 0;
   btTransform rel_;
   int reuses_ = 0;
   btVertexArray verts1_, verts2_;

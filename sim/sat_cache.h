@@ -17,12 +17,14 @@ class btCollisionDispatcher;
 namespace masonry::sim {
 
 /// Registers the cached algorithm for CONVEX_HULL × CONVEX_HULL pairs (also the children of
-/// compound shapes) on `dispatcher`. A pair re-runs the full SAT when its relative translation
-/// since the last full test exceeds `tolerance_m` or its relative rotation `tolerance_rad`, or
-/// after `refresh_steps` reuses. The create function must outlive the dispatcher's algorithms.
+/// compound shapes) on `dispatcher`. A pair re-runs the full SAT once a point of B may have
+/// moved relative to A by more than `tolerance_m` since the last full test (relative
+/// translation + relative rotation × B's radius), or after `refresh_steps` reuses. A reused face
+/// axis is that face's normal at the current pose (kept in the frame of the hull it belongs
+/// to); an edge-edge axis is kept in A's frame. The create function must outlive the
+/// dispatcher's algorithms.
 struct CachedSatCreateFunc : btCollisionAlgorithmCreateFunc {
   double tolerance_m = 1e-4;
-  double tolerance_rad = 1e-4;
   int refresh_steps = 64;
   btCollisionAlgorithmCreateFunc* fallback = nullptr;  ///< for shapes without polyhedral features
   /// Per hull pair and step: full SAT runs, reuses of an overlapping pair's axis, pairs found

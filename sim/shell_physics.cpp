@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <map>
+#include <optional>
 #include <utility>
 
 namespace masonry::sim {
@@ -12,11 +13,19 @@ namespace {
 // Convex pieces a block collides as (empty: the block's hull is already inside every joint
 // plane within `tol`). Blocks have k corners (top rows 0..k-1, bottom k..2k-1) and, when star
 // shaped, the extrados/intrados centres (rows 2k, 2k+1): pieces are runs of consecutive fan
-// sectors, grown while every vertex stays inside all joint planes (a straight corner whose
-// two joint planes differ makes a crease a single hull would bridge into the neighbour).
+// sectors (a straight corner whose two joint planes differ makes a crease a single hull would
+// bridge into the neighbour). A run grows while its vertices stay inside the planes of the
+// joints it carries and on the inner side of its two radial cuts (the planes through the
+// centres and its first and last corner). That is what keeps its hull off every neighbour: a
+// neighbour across one of its joints lies beyond that joint's plane; the block's other joints
+// lie beyond the radial cuts, in other pieces. (Checking every vertex of the run against
+// every joint plane of the block, as until 2026-12-24, also refused a run for the plane of a
+// joint on the far side of a reflex crease, which it does not carry: 124 of the Teaser's 232
+// dynamic blocks became compounds of 716 pieces in all.)
 // Not star shaped: one prism per ear-clip triangle.
 std::vector<gen::Block> block_pieces(const gen::Block& blk, int k, bool star, const std::vector<std::array<int, 3>>& tris, double tol) {
-  std::vector<std::pair<Eigen::Vector3d, double>> planes;  // joint planes, outward normal
+  // joint plane of side face i (corners i, i+1), outward normal; a degenerate face has none
+  std::vector<std::optional<std::pair<Eigen::Vector3d, double>>> planes(static_cast<size_t>(k));
   for (int i = 0; i < k; ++i) {
     const int j = (i + 1) % k;
     const int q[4] = {k + i, k + j, j, i};
@@ -27,24 +36,32 @@ std::vector<gen::Block> block_pieces(const gen::Block& blk, int k, bool star, co
     }
     if (n.norm() <= 0) continue;
     n.normalize();
-    planes.emplace_back(n, n.dot(c));
+    planes[size_t(i)] = std::make_pair(n, n.dot(c));
   }
-  auto inside = [&](const std::vector<int>& rows) {
-    for (const auto& [n, d] : planes)
-      for (int r : rows)
-        if (n.dot(blk.vertices.row(r).transpose()) - d > tol) return false;
+  auto v = [&](int r) { return Eigen::Vector3d(blk.vertices.row(r).transpose()); };
+  auto inside_plane = [&](const Eigen::Vector3d& n, double d, const std::vector<int>& rows) {
+    for (int r : rows)
+      if (n.dot(v(r)) - d > tol) return false;
+    return true;
+  };
+  auto inside_faces = [&](int first, int count, const std::vector<int>& rows) {
+    for (int i = 0; i < count; ++i)
+      if (const auto& p = planes[size_t((first + i) % k)]; p && !inside_plane(p->first, p->second, rows)) return false;
     return true;
   };
   std::vector<int> all(static_cast<size_t>(blk.vertices.rows()));
   for (size_t r = 0; r < all.size(); ++r) all[r] = int(r);
-  if (inside(all)) return {};
+  if (inside_faces(0, k, all)) return {};
   auto prism = [&](const std::vector<int>& rows_top, const std::vector<int>& rows_bot) {
     gen::Block p;  // convex by construction of the check; faces only for the record (hull in Bullet)
     const int m = int(rows_top.size());
     p.vertices.resize(2 * m, 3);
     for (int i = 0; i < m; ++i) p.vertices.row(i) = blk.vertices.row(rows_top[size_t(i)]), p.vertices.row(m + i) = blk.vertices.row(rows_bot[size_t(i)]);
     std::vector<int> top, bottom;
-    for (int i = 0; i < m; ++i) top.push_back(i), bottom.push_back(2 * m - 1 - i);
+    // both caps start at row 0 / m (the centre of a fan run), so that a fan triangulation of the
+    // caps is the block's own fan about its centres
+    top.push_back(0), bottom.push_back(m);
+    for (int i = 1; i < m; ++i) top.push_back(i), bottom.push_back(2 * m - i);
     p.faces = {top, bottom};
     for (int i = 0; i < m; ++i) p.faces.push_back({m + i, m + (i + 1) % m, (i + 1) % m, i});
     return p;
@@ -60,13 +77,31 @@ std::vector<gen::Block> block_pieces(const gen::Block& blk, int k, bool star, co
     for (int i = 0; i <= len; ++i) r.push_back((s0 + i) % k), r.push_back(k + (s0 + i) % k);
     return r;
   };
+  // a run of `len` sectors from corner s0: inside its own joints and its two radial cuts (the
+  // plane through both centres and a corner, oriented towards the run's next corner inward)
+  auto run_fits = [&](int s0, int len) {
+    const std::vector<int> rows = rows_of(s0, len);
+    if (!inside_faces(s0, len, rows)) return false;
+    const Eigen::Vector3d axis = v(2 * k) - v(2 * k + 1);
+    for (const auto& [corner, inward] : {std::pair{s0, (s0 + 1) % k}, std::pair{(s0 + len) % k, (s0 + len - 1) % k}}) {
+      Eigen::Vector3d n = axis.cross(v(corner) - v(2 * k + 1));
+      if (n.norm() <= 0) return false;
+      n.normalize();
+      if (n.dot(v(inward) - v(corner)) > 0) n = -n;  // outward: away from the run
+      std::vector<int> others;  // the cut's own corner rows define it (top and bottom need not
+      for (int r : rows)        // be coplanar with the centres: a slight twist is no crossing)
+        if (r != corner && r != k + corner) others.push_back(r);
+      if (!inside_plane(n, n.dot(v(corner)), others)) return false;
+    }
+    return true;
+  };
   std::vector<std::pair<int, int>> best;
   for (int start = 0; start < k; ++start) {
     std::vector<std::pair<int, int>> runs;
     int s0 = start, done = 0;
     while (done < k) {
       int len = 1;
-      while (done + len < k && inside(rows_of(s0, len + 1))) ++len;
+      while (done + len < k && run_fits(s0, len + 1)) ++len;
       runs.emplace_back(s0, len);
       s0 = (s0 + len) % k;
       done += len;

@@ -30,8 +30,9 @@ struct ShellPhysicsOptions {
 
 /// #B: convex pieces each block collides as (empty: its own convex hull stays inside its joint
 /// planes within piece_tolerance x t). Star-shaped blocks: runs of consecutive fan sectors about
-/// the centres, grown while every vertex stays inside all joint planes, fewest runs over all
-/// starts; others: one prism per extrados triangle. Pieces share the block's vertices.
+/// the centres, grown while the run's vertices stay inside the planes of the joints it carries
+/// and inside its two radial cuts (through the centres and its end corners), fewest runs over
+/// all starts; others: one prism per extrados triangle. Pieces share the block's vertices.
 std::vector<std::vector<gen::Block>> collision_pieces(const gen::ShellBlocks& s, const ShellPhysicsOptions& o = {});
 
 /// Static abutments: each supported boundary side face (a pattern edge of one block with both

@@ -71,7 +71,7 @@ World::World(const WorldDef& def) : impl_(std::make_unique<Impl>()) {
     si.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS | SOLVER_DISABLE_VELOCITY_DEPENDENT_FRICTION_DIRECTION;
   w.getDispatchInfo().m_enableSatConvex = true;
   if (def.sat_cache_tolerance > 0) {
-    impl_->cached_sat.tolerance_m = impl_->cached_sat.tolerance_rad = def.sat_cache_tolerance;
+    impl_->cached_sat.tolerance_m = def.sat_cache_tolerance;
     register_cached_sat(impl_->dispatcher, impl_->cached_sat,
                         impl_->config.getCollisionAlgorithmCreateFunc(CONVEX_HULL_SHAPE_PROXYTYPE, CONVEX_HULL_SHAPE_PROXYTYPE));
   }

@@ -23,9 +23,10 @@ struct WorldDef {
   double erp2 = 0.2;
   double warmstarting = 0.85;
   double residual_threshold = 1e-7;          // least-squares early exit
-  /// Hull-hull pairs reuse their last separating axis while their relative pose stays within
-  /// this translation [m] and rotation [rad] of the pose of the last full separating-axis test
-  /// (contacts are still clipped every step; sim/sat_cache.h). 0: the full test every step.
+  /// Hull-hull pairs reuse their last separating axis while no point of one hull has moved
+  /// relative to the other by more than this [m] since the last full separating-axis test
+  /// (relative translation + rotation × radius; contacts are still clipped every step;
+  /// sim/sat_cache.h). 0: the full test every step.
   double sat_cache_tolerance = 1e-4;
   double sleep_linear = 0.01, sleep_angular = 0.01;  // [m/s], [rad/s] when sleeping is on
 };

@@ -383,11 +383,14 @@ TEST(Run, AssemblySceneGivesBothVerdicts) {
   EXPECT_TRUE(rep["stable"].get<bool>());
   EXPECT_TRUE(rep["static_equilibrium"].get<bool>());
   // Bullet's measured collapse load against the LP's limit load: one screening run scatters from
-  // -33 % to +4 % of it over load rates (tests/verify/bullet_lp_test.cpp compares the median), so
-  // a single run is held to that band, not to a tighter one it would meet only by chance
+  // -33 % to +4 % of it over slow load rates (0.02-0.07 W/s; tests/verify/bullet_lp_test.cpp
+  // compares the median), and at this fast ramp (0.3 W/s) it overshoots while the mechanism
+  // gathers speed: five runs with mu perturbed by 1e-8 gave -6 % ... +17 % with Bullet's own
+  // narrow phase and -4 % ... +19 % with the SAT cache (2026-12-24). So a single run is held to
+  // that band, not to a tighter one it would meet only by chance.
   const double lp = rep["static_load_factor"].get<double>();
   EXPECT_GT(rep["collapse_load_factor"].get<double>(), 0.6 * lp);
-  EXPECT_LT(rep["collapse_load_factor"].get<double>(), 1.1 * lp);
+  EXPECT_LT(rep["collapse_load_factor"].get<double>(), 1.25 * lp);
   for (const char* f : {"collapse.glb", "sequence.csv", "equilibrium.svg", "frame_00.png", "frame_05.png"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
 }

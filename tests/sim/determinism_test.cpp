@@ -30,7 +30,7 @@ TEST(Determinism, SmallArchReleaseHasTheCommittedStateHash) {
   EXPECT_EQ(a.state_hash, b.state_hash) << "two runs in one process differ";
   EXPECT_TRUE(a.stable);
   std::printf("state hash %016" PRIx64 "\n", a.state_hash);
-  EXPECT_EQ(a.state_hash, UINT64_C(0x819759c3e15fae38)) << "re-measure only when the simulation changed on purpose";
+  EXPECT_EQ(a.state_hash, UINT64_C(0x724a0d00712111e4)) << "re-measure only when the simulation changed on purpose";
 }
 
 }  // namespace

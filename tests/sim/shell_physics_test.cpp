@@ -8,6 +8,8 @@
 
 #include <cmath>
 #include <map>
+#include <random>
+#include <set>
 
 #include "generator/blocks/tessellation.h"
 #include "generator/io/targets.h"
@@ -35,7 +37,115 @@ const gen::ShellBlocks& barrel() {
   return t;
 }
 
+// Doubly curved cap on the unit square, supported all round: merged hexagons whose straight
+// corners crease (the two joint planes of a long side differ). `planar`: planar joints (the
+// default) or the paper's extrusion along the normals (twisted side quads).
+gen::ShellBlocks make_cap(bool planar) {
+  gen::Domain d{{{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}, {}};
+  auto S = gen::make_expression_field("0.9*(1 - 0.5*x^2 - 0.3*y^2 - 0.2*x*y) + 0.05");
+  std::vector<gen::SupportSpec> sup;
+  const std::vector<Eigen::Vector2d> c = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+  for (int i = 0; i < 4; ++i) sup.push_back({gen::SupportSpec::Kind::Polyline, {c[size_t(i)], c[size_t((i + 1) % 4)]}});
+  gen::TessellationOptions o;
+  o.count = 80;
+  o.thickness = 0.08;
+  o.domain_vertices = 3000;
+  o.planar_joints = planar;
+  return gen::tessellate(d, *S, sup, o, "cap");
+}
+const gen::ShellBlocks& cap() {
+  static const gen::ShellBlocks t = make_cap(true);
+  return t;
+}
+
+// Winding number of closed, outward-oriented polygon mesh `b` about p (1 inside, 0 outside):
+// the solid angles of its faces, fan-triangulated (van Oosterom–Strackee).
+double winding(const gen::Block& b, const Eigen::Vector3d& p) {
+  double w = 0;
+  for (const auto& f : b.faces)
+    for (size_t i = 1; i + 1 < f.size(); ++i) {
+      const Eigen::Vector3d a = b.vertices.row(f[0]).transpose() - p, c = b.vertices.row(f[i]).transpose() - p,
+                            d = b.vertices.row(f[i + 1]).transpose() - p;
+      const double la = a.norm(), lc = c.norm(), ld = d.norm();
+      w += 2 * std::atan2(a.dot(c.cross(d)), la * lc * ld + a.dot(c) * ld + a.dot(d) * lc + c.dot(d) * la);
+    }
+  return w / (4 * M_PI);
+}
+
+// Points of the convex hull of `rows` of `v` (random convex combinations of two or three of its
+// vertices: on the hull's edges, diagonals and faces, where a hull bridging a crease reaches out)
+// that lie inside block `nb` shrunk by `shrink` about its centroid.
+int points_inside(const Eigen::MatrixX3d& v, const gen::Block& nb, double shrink, std::mt19937& rng, int samples) {
+  gen::Block s = nb;
+  const Eigen::RowVector3d c = nb.vertices.colwise().mean();
+  for (Eigen::Index r = 0; r < s.vertices.rows(); ++r) s.vertices.row(r) = c + (1 - shrink) * (nb.vertices.row(r) - c);
+  std::uniform_int_distribution<Eigen::Index> pick(0, v.rows() - 1);
+  std::uniform_real_distribution<double> u(0, 1);
+  int inside = 0;
+  for (int k = 0; k < samples; ++k) {
+    double a = u(rng), b = u(rng) * (1 - a);
+    const Eigen::RowVector3d p = a * v.row(pick(rng)) + b * v.row(pick(rng)) + (1 - a - b) * v.row(pick(rng));
+    if (winding(s, p.transpose()) > 0.5) ++inside;
+  }
+  return inside;
+}
+
 }  // namespace
+
+// The convex shapes a block collides as must stay out of every neighbour: sampled points of
+// each piece's hull are tested against the neighbours' true solids (winding number, shrunk by
+// 1e-3 of their size) — an oracle that knows nothing of joint planes or radial cuts — and each
+// side face must lie whole in one shape (a joint split between pieces would rock). Control:
+// the same samples of a split block's own hull do reach into a neighbour, so the oracle sees
+// the overlap the pieces avoid.
+TEST(ShellPhysics, CollisionPiecesStayOutOfEveryNeighbour) {
+  const auto& t = cap();
+  const auto pieces = sim::collision_pieces(t);
+  std::map<std::pair<int, int>, std::vector<int>> edge_blocks;
+  for (size_t b = 0; b < t.info.size(); ++b)
+    for (size_t k = 0; k < t.info[b].polygon.size(); ++k) {
+      const int u = t.info[b].polygon[k], w = t.info[b].polygon[(k + 1) % t.info[b].polygon.size()];
+      edge_blocks[{std::min(u, w), std::max(u, w)}].push_back(int(b));
+    }
+  std::vector<std::set<int>> nbrs(t.info.size());
+  for (const auto& [e, bs] : edge_blocks)
+    if (bs.size() == 2) nbrs[size_t(bs[0])].insert(bs[1]), nbrs[size_t(bs[1])].insert(bs[0]);
+  std::mt19937 rng(7);
+  int split = 0, n_pieces = 0, piece_hits = 0, hull_hits = 0, blocks_hull_overlaps = 0;
+  for (size_t b = 0; b < t.solids.size(); ++b) {
+    std::vector<Eigen::MatrixX3d> shapes;
+    for (const auto& p : pieces[b]) shapes.push_back(p.vertices);
+    if (shapes.empty()) shapes.push_back(t.solids[b].vertices);
+    else ++split;
+    // and every side face (its four corners) is carried whole by one shape: no joint is split
+    const auto& lay = t.layout[b];
+    for (int i = 0; i < lay.corners; ++i) {
+      const int j = (i + 1) % lay.corners;
+      bool carried = false;
+      for (const auto& v : shapes) {
+        int found = 0;
+        for (int r : {lay.extrados_corner(i), lay.extrados_corner(j), lay.intrados_corner(i), lay.intrados_corner(j)})
+          for (Eigen::Index q = 0; q < v.rows(); ++q)
+            if (v.row(q) == t.solids[b].vertices.row(r)) { ++found; break; }
+        carried = carried || found == 4;
+      }
+      EXPECT_TRUE(carried) << "block " << b << " face " << i;
+    }
+    n_pieces += int(shapes.size());
+    int own_hull = 0;
+    for (int nb : nbrs[b]) {
+      for (const auto& v : shapes) piece_hits += points_inside(v, t.solids[size_t(nb)], 1e-3, rng, 400);
+      if (!pieces[b].empty()) own_hull += points_inside(t.solids[b].vertices, t.solids[size_t(nb)], 1e-3, rng, 400);
+    }
+    hull_hits += own_hull;
+    blocks_hull_overlaps += own_hull > 0;
+  }
+  std::printf("cap: %zu blocks, %d split into %d shapes in all; sampled points inside a neighbour: pieces %d, whole hulls of the split blocks %d (%d blocks)\n",
+              t.solids.size(), split, n_pieces, piece_hits, hull_hits, blocks_hull_overlaps);
+  EXPECT_EQ(piece_hits, 0);
+  ASSERT_GT(split, 0) << "the cap has creased blocks";
+  EXPECT_GT(blocks_hull_overlaps, 0) << "the oracle sees a hull bridging a crease";
+}
 
 TEST(ShellLayout, FaceRolesPartitionEveryBlockAndCornersAreThicknessApart) {
   const auto& t = barrel();
@@ -189,20 +299,8 @@ TEST(ShellPhysics, FormworkSlabHangsUnderTheIntrados) {
 // prisms under the intrados corners) still overlap the blocks by up to ~1 mm; the quasi-static
 // release that generated shells use removes them before the first step.
 TEST(ShellPhysics, PlanarJointsGiveACleanStart) {
-  auto cap = [](bool planar) {
-    gen::Domain d{{{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}, {}};
-    auto S = gen::make_expression_field("0.9*(1 - 0.5*x^2 - 0.3*y^2 - 0.2*x*y) + 0.05");
-    std::vector<gen::SupportSpec> sup;
-    const std::vector<Eigen::Vector2d> c = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
-    for (int i = 0; i < 4; ++i) sup.push_back({gen::SupportSpec::Kind::Polyline, {c[size_t(i)], c[size_t((i + 1) % 4)]}});
-    gen::TessellationOptions o;
-    o.count = 80;
-    o.thickness = 0.08;
-    o.domain_vertices = 3000;
-    o.planar_joints = planar;
-    return gen::tessellate(d, *S, sup, o, "cap");
-  };
-  const gen::ShellBlocks planar = cap(true), twisted = cap(false);
+  const gen::ShellBlocks& planar = cap();
+  const gen::ShellBlocks twisted = make_cap(false);
   EXPECT_LT(planar.metrics.joint_twist_max, 1e-9);
   EXPECT_GT(twisted.metrics.joint_twist_max, 1e-3);
   sim::SimSettings s = sim::preset("screening");
