@@ -30,6 +30,11 @@ struct CountingResult : btDiscreteCollisionDetectorInterface::Result {
   }
 };
 
+// Outward normal of face f of `hull`, in the hull's frame.
+btVector3 face_normal(const btConvexPolyhedron& hull, int f) {
+  return btVector3(hull.m_faces[f].m_plane[0], hull.m_faces[f].m_plane[1], hull.m_faces[f].m_plane[2]);
+}
+
 // True when the projections of the two hulls on world direction `dir` are disjoint.
 bool separates(const btConvexPolyhedron& a, const btConvexPolyhedron& b, const btTransform& ta, const btTransform& tb,
                const btVector3& dir) {
@@ -46,11 +51,11 @@ bool find_separating_direction(const btConvexPolyhedron& a, const btConvexPolyhe
                                const btTransform& tb, btVector3& local_axis) {
   const btMatrix3x3& ra = ta.getBasis();
   for (int f = 0; f < a.m_faces.size(); ++f) {
-    const btVector3 n(a.m_faces[f].m_plane[0], a.m_faces[f].m_plane[1], a.m_faces[f].m_plane[2]);
+    const btVector3 n = face_normal(a, f);
     if (separates(a, b, ta, tb, ra * n)) return local_axis = n, true;
   }
   for (int f = 0; f < b.m_faces.size(); ++f) {
-    const btVector3 w = tb.getBasis() * btVector3(b.m_faces[f].m_plane[0], b.m_faces[f].m_plane[1], b.m_faces[f].m_plane[2]);
+    const btVector3 w = tb.getBasis() * face_normal(b, f);
     if (separates(a, b, ta, tb, w)) return local_axis = ra.transpose() * w, true;
   }
   for (int i = 0; i < a.m_uniqueEdges.size(); ++i)
@@ -160,8 +165,7 @@ class CachedSatAlgorithm : public btActivatingCollisionAlgorithm {
   // True when world direction `sep` is (±) the normal of one of `hull`'s faces at pose `tr`.
   static bool face_axis_of(const btConvexPolyhedron& hull, const btTransform& tr, const btVector3& sep) {
     for (int f = 0; f < hull.m_faces.size(); ++f) {
-      const btVector3 n = tr.getBasis() * btVector3(hull.m_faces[f].m_plane[0], hull.m_faces[f].m_plane[1], hull.m_faces[f].m_plane[2]);
-      if (std::abs(double(n.dot(sep))) >= 1.0 - 1e-12) return true;
+      if (std::abs(double((tr.getBasis() * face_normal(hull, f)).dot(sep))) >= 1.0 - 1e-12) return true;
     }
     return false;
   }
