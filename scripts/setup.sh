@@ -10,7 +10,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libopenmpi-dev openmpi-bin  # masonry sweep under mpirun (issue 16)
   libcpp-httplib-dev  # masonry view: the viewer served on 127.0.0.1 (issue 17)
-  python3  # scenes/generality/generate.py and benchmarks/generality/run.py (generality_suite.subset test)
+  python3  # scenes/generality/generate.py and benchmarks/generality/run.py (generality_suite.* tests)
   chromium prusa-slicer  # real clients of the exports (tests/web: three.js in headless Chromium, slicing the print kit)
   clang libfuzzer-14-dev libclang-rt-14-dev  # scripts/fuzz.sh: libFuzzer targets of tests/fuzz
 )

@@ -80,9 +80,18 @@ set_tests_properties(exports.one_numbering exports.khronos_validator exports.thr
 # a fast subset run through `masonry blocks` (benchmarks/generality/run.py; the whole suite is a
 # benchmark, see benchmarks/results/2core-x86_64/generality.md). Each must pass: self-supporting,
 # Err <= 1e-10, valid blocks; or not_reachable_in_compression where the scene is impossible.
-add_test(NAME generality_suite.subset
-         COMMAND bash -c "set -e; d=$(mktemp -d); trap 'rm -rf $d' EXIT; python3 ${PROJECT_SOURCE_DIR}/scenes/generality/generate.py --seed 19 --out $d/suite >/dev/null; python3 ${PROJECT_SOURCE_DIR}/benchmarks/generality/run.py --masonry $<TARGET_FILE:masonry> --suite $d/suite --out $d/run --require-pass --only a_freeform_crease_rect_hole,b_L_all_but_one_edge,c_disk_two_round_holes,d_barrel_4x5_open_ends,e_triangle_corner_points,x_cantilever_droop,x_inverted_bowl,rect_0p1m_paraboloid")
-set_tests_properties(generality_suite.subset PROPERTIES TIMEOUT 1200)
+# The suite is generated once (a fixture); each scene of the subset is its own test, so that ctest
+# spreads them over the cores (one test of all eight took 12 of the sanitizer pass's 27 min alone).
+set(GENERALITY_SUITE ${CMAKE_CURRENT_BINARY_DIR}/generality_suite)
+add_test(NAME generality_suite.generate
+         COMMAND bash -c "rm -rf ${GENERALITY_SUITE} && python3 ${PROJECT_SOURCE_DIR}/scenes/generality/generate.py --seed 19 --out ${GENERALITY_SUITE} >/dev/null")
+set_tests_properties(generality_suite.generate PROPERTIES FIXTURES_SETUP generality_suite TIMEOUT 300)
+foreach(scene a_freeform_crease_rect_hole b_L_all_but_one_edge c_disk_two_round_holes d_barrel_4x5_open_ends
+              e_triangle_corner_points x_cantilever_droop x_inverted_bowl rect_0p1m_paraboloid)
+  add_test(NAME generality_suite.${scene}
+           COMMAND bash -c "set -e; d=$(mktemp -d); trap 'rm -rf $d' EXIT; python3 ${PROJECT_SOURCE_DIR}/benchmarks/generality/run.py --masonry $<TARGET_FILE:masonry> --suite ${GENERALITY_SUITE} --out $d/run --require-pass --only ${scene}")
+  set_tests_properties(generality_suite.${scene} PROPERTIES FIXTURES_REQUIRED generality_suite TIMEOUT 1200)
+endforeach()
 
 # `masonry sweep` (issue 16): the plan (unit tests) and whole sweeps through the binary, locally and,
 # when built with OpenMPI, under mpirun -np 2 (tests/sweep/sweep_test.py).
