@@ -4,7 +4,7 @@
 // blocks (rigid-block LP feasible; quasi-static contact model stands, its point-load factor) and
 // Bullet's (stands after formwork removal, collapse load of the same block, T_sim).
 //
-//   bench_table1 MASONRY_BINARY SCENES_DIR OUT_DIR [--only NAME] [--set KEY=VALUE ...]
+//   bench_table1 SCENES_DIR OUT_DIR [--only NAME] [--set KEY=VALUE ...]
 #include <chrono>
 #include <cmath>
 #include <cstdio>
