@@ -1,9 +1,11 @@
 #include "sim/protocols.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <stdexcept>
 #include <tuple>
+#include <vector>
 #include "generator/core/errors.h"
 
 namespace masonry::sim {
@@ -16,15 +18,30 @@ double smoothstep(double x) {
   return x * x * (3 - 2 * x);
 }
 
-// Depth by which convex block `a` has a vertex inside convex block `b` (max over vertices of
-// the min distance to b's face planes; <= 0 when no vertex of a is inside b).
-double vertex_penetration(const gen::Block& a, const gen::Block& b) {
+// A convex block's face planes (unit outward normal n, offset d: inside where n·x < d) and its
+// bounding box.
+struct Solid {
+  const gen::Block* block = nullptr;
   std::vector<std::pair<Eigen::Vector3d, double>> planes;
+  Eigen::Vector3d lo, hi;
+};
+
+Solid solid(const gen::Block& b) {
+  Solid s;
+  s.block = &b;
   for (const auto& f : b.faces) {
     Eigen::Vector3d n = gen::newell_normal(b.vertices, f);
     n.normalize();
-    planes.emplace_back(n, n.dot(b.vertices.row(f[0]).transpose()));
+    s.planes.emplace_back(n, n.dot(b.vertices.row(f[0]).transpose()));
   }
+  s.lo = b.vertices.colwise().minCoeff().transpose();
+  s.hi = b.vertices.colwise().maxCoeff().transpose();
+  return s;
+}
+
+// Depth by which convex block `a` has a vertex inside convex block `b` (max over vertices of
+// the min distance to b's face planes; <= 0 when no vertex of a is inside b).
+double vertex_penetration(const gen::Block& a, const Solid& b) {
   // a's vertices pulled 5 % toward its vertex mean: neighbours that share faces, edges or caps
   // exactly stay outside, real overlaps come inside
   const Eigen::RowVector3d c = a.vertices.colwise().mean();
@@ -32,25 +49,39 @@ double vertex_penetration(const gen::Block& a, const gen::Block& b) {
   for (Eigen::Index v = 0; v < a.vertices.rows(); ++v) {
     const Eigen::Vector3d x = (c + 0.95 * (a.vertices.row(v) - c)).transpose();
     double inside = INFINITY;
-    for (const auto& [n, d] : planes) inside = std::min(inside, d - n.dot(x));
+    for (const auto& [n, d] : b.planes) inside = std::min(inside, d - n.dot(x));
     worst = std::max(worst, inside);
   }
   return worst;
 }
 
+// Every pair of a block and another block or support tested for a start overlap deeper than
+// 1e-3 L. A vertex inside b by more than that lies in both bounding boxes, so pairs whose boxes
+// are apart (sweep along x) cannot fail and are skipped: the same verdict as all n² pairs
+// (which took 3 s of a 2,050-block barrel's 47 s).
 void check_overlaps(const Assembly& a) {
   const double tol = 1e-3 * a.characteristic_length_m;
-  std::vector<const gen::Block*> all;
-  for (const auto& b : a.blocks) all.push_back(&b);
-  for (const auto& b : a.supports) all.push_back(&b);
-  for (size_t i = 0; i < a.blocks.size(); ++i)
-    for (size_t j = 0; j < all.size(); ++j) {
-      if (j == i) continue;
-      const double d = std::max(vertex_penetration(a.blocks[i], *all[j]), vertex_penetration(*all[j], a.blocks[i]));
-      if (d > tol)
-        throw InvalidInput("block " + std::to_string(i) + " overlaps " +
-                                    (j < a.blocks.size() ? "block " + std::to_string(j) : "support " + std::to_string(j - a.blocks.size())) +
-                                    " by " + std::to_string(d) + " m at the start");
+  std::vector<Solid> all;
+  for (const auto& b : a.blocks) all.push_back(solid(b));
+  for (const auto& b : a.supports) all.push_back(solid(b));
+  std::vector<size_t> order(all.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](size_t i, size_t j) { return all[i].lo.x() < all[j].lo.x(); });
+  const size_t nb = a.blocks.size();
+  auto fail = [&](size_t i, size_t j, double d) {
+    if (i >= nb) std::swap(i, j);  // i a block
+    throw InvalidInput("block " + std::to_string(i) + " overlaps " +
+                       (j < nb ? "block " + std::to_string(j) : "support " + std::to_string(j - nb)) + " by " +
+                       std::to_string(d) + " m at the start");
+  };
+  for (size_t p = 0; p < order.size(); ++p)
+    for (size_t q = p + 1; q < order.size() && all[order[q]].lo.x() <= all[order[p]].hi.x() + tol; ++q) {
+      size_t i = order[p], j = order[q];
+      if (i >= nb && j >= nb) continue;  // two supports
+      if (((all[i].lo - all[j].hi).array() > tol).any() || ((all[j].lo - all[i].hi).array() > tol).any()) continue;
+      if (j < i && j < nb) std::swap(i, j);  // report the lower block id first, as before
+      const double d = std::max(vertex_penetration(*all[i].block, all[j]), vertex_penetration(*all[j].block, all[i]));
+      if (d > tol) fail(i, j, d);
     }
 }
 

@@ -117,6 +117,39 @@ TEST(Determinism, SameInputSameHash) {
             run_formwork_removal(a, preset("screening")).state_hash);
 }
 
+// The start-overlap check sweeps bounding boxes instead of testing all n² pairs: on a 2,050-block
+// barrel a copy of any block moved by a fifth of its size into its neighbours is found and named,
+// whichever block it is (first, middle, last, next to an abutment), and the barrel itself passes.
+TEST(BadInput, StartOverlapFoundAnywhereInALargeAssembly) {
+  BarrelParams p;
+  p.blocks = 20;
+  p.rings = 100;
+  p.ring_depth = 0.25;
+  p.thickness = 0.2;
+  const Assembly a = make_barrel(p);
+  ASSERT_EQ(a.blocks.size(), 2050u);
+  SimSettings s = preset("screening");
+  s.gravity_ramp_s = 0.01;  // a few steps: the check runs before the first
+  s.settle_s = 0.0;
+  s.settle_rest_window_s = 0.0;
+  EXPECT_NO_THROW(run_formwork_removal(a, s));
+  for (size_t k : {size_t(0), size_t(19), size_t(1024), size_t(2049)}) {
+    Assembly bad = a;
+    gen::Block copy = a.blocks[k];
+    const Eigen::RowVector3d size = copy.vertices.colwise().maxCoeff() - copy.vertices.colwise().minCoeff();
+    copy.vertices.rowwise() += 0.2 * size;
+    bad.blocks.push_back(copy);
+    try {
+      run_formwork_removal(bad, s);
+      ADD_FAILURE() << "copy of block " << k << " not found";
+    } catch (const std::invalid_argument& e) {
+      const std::string m = e.what();
+      EXPECT_NE(m.find("overlaps"), std::string::npos) << m;
+      EXPECT_NE(m.find("block 2050"), std::string::npos) << "the copy is named: " << m;
+    }
+  }
+}
+
 TEST(BadInput, Rejected) {
   ArchParams p;
   Assembly a = make_arch(p);
