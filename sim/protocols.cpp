@@ -68,20 +68,17 @@ void check_overlaps(const Assembly& a) {
   for (size_t i = 0; i < order.size(); ++i) order[i] = i;
   std::sort(order.begin(), order.end(), [&](size_t i, size_t j) { return all[i].lo.x() < all[j].lo.x(); });
   const size_t nb = a.blocks.size();
-  auto fail = [&](size_t i, size_t j, double d) {
-    if (i >= nb) std::swap(i, j);  // i a block
-    throw InvalidInput("block " + std::to_string(i) + " overlaps " +
-                       (j < nb ? "block " + std::to_string(j) : "support " + std::to_string(j - nb)) + " by " +
-                       std::to_string(d) + " m at the start");
-  };
   for (size_t p = 0; p < order.size(); ++p)
     for (size_t q = p + 1; q < order.size() && all[order[q]].lo.x() <= all[order[p]].hi.x() + tol; ++q) {
-      size_t i = order[p], j = order[q];
-      if (i >= nb && j >= nb) continue;  // two supports
+      // i < j: i is a block (supports come after the blocks), reported first as before
+      const size_t i = std::min(order[p], order[q]), j = std::max(order[p], order[q]);
+      if (i >= nb) continue;  // two supports
       if (((all[i].lo - all[j].hi).array() > tol).any() || ((all[j].lo - all[i].hi).array() > tol).any()) continue;
-      if (j < i && j < nb) std::swap(i, j);  // report the lower block id first, as before
       const double d = std::max(vertex_penetration(*all[i].block, all[j]), vertex_penetration(*all[j].block, all[i]));
-      if (d > tol) fail(i, j, d);
+      if (d > tol)
+        throw InvalidInput("block " + std::to_string(i) + " overlaps " +
+                           (j < nb ? "block " + std::to_string(j) : "support " + std::to_string(j - nb)) + " by " +
+                           std::to_string(d) + " m at the start");
     }
 }
 
