@@ -4,9 +4,11 @@
 // times; per variant: wall time (median), CPU time, simulated time, the release verdict and the
 // collapse load factor.
 //
-//   bench_sim_scenes SCENE OUT.json [--repeats N] [--variant NAME KEY=VALUE[,KEY=VALUE...]] ...
+//   bench_sim_scenes SCENE OUT.json [--repeats N] [--set KEY=VALUE] ... [--variant NAME KEY=VALUE[,KEY=VALUE...]] ...
 //
-// Without --variant one variant "default" (the scene's own settings) runs.
+// Without --variant one variant "default" (the scene's own settings) runs. --set changes the
+// scene itself (any key, as `masonry run --set`; e.g. blocks.straight_corner_deg=0), for the fit,
+// the blocks and every variant.
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -37,15 +39,18 @@ std::vector<std::string> split(const std::string& s, char sep) {
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::cerr << "usage: bench_sim_scenes SCENE OUT.json [--repeats N] [--variant NAME KEY=VALUE,...] ...\n";
+    std::cerr << "usage: bench_sim_scenes SCENE OUT.json [--repeats N] [--set KEY=VALUE] ... [--variant NAME KEY=VALUE,...] ...\n";
     return 2;
   }
   const std::string scene_path = argv[1], out_path = argv[2];
   int repeats = 1;
   std::vector<std::pair<std::string, std::vector<std::string>>> variants;
+  std::vector<std::string> scene_sets;
   for (int i = 3; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--repeats" && i + 1 < argc) {
+    if (a == "--set" && i + 1 < argc) {
+      scene_sets.push_back(argv[++i]);
+    } else if (a == "--repeats" && i + 1 < argc) {
       repeats = std::max(1, std::atoi(argv[++i]));
     } else if (a == "--variant" && i + 2 < argc) {
       std::vector<std::string> sets;
@@ -61,7 +66,7 @@ int main(int argc, char** argv) {
   try {
     pipeline::RunOptions ro;
     ro.tag = "bench_sim_scenes";
-    const std::string text = pipeline::scene_text(scene_path, {});
+    const std::string text = pipeline::scene_text(scene_path, scene_sets);
     sim::SimulationSpec base = sim::parse_simulation(text, scene_path);
     gen::Scene scene = gen::parse_scene(text, scene_path);
     pipeline::FitStage fit = pipeline::run_fit(std::move(scene), {}, ro);
@@ -72,7 +77,9 @@ int main(int argc, char** argv) {
         pipeline::run_blocks(fit.scene, *pipeline::fitted_surface(fit), to, fit.scene.print_scale, base, ro);
     Json rows = Json::array();
     for (const auto& [name, sets] : variants) {
-      sim::SimulationSpec spec = sim::parse_simulation(pipeline::scene_text(scene_path, sets), scene_path);
+      std::vector<std::string> all = scene_sets;
+      all.insert(all.end(), sets.begin(), sets.end());
+      sim::SimulationSpec spec = sim::parse_simulation(pipeline::scene_text(scene_path, all), scene_path);
       if (!spec.verdict_after_ramp_set) spec.settings.verdict_after_ramp = true;  // as run_target
       std::vector<double> wall, cpu;
       Json row;
@@ -88,6 +95,7 @@ int main(int argc, char** argv) {
                {"sets", sets},
                {"blocks", g.assembly.assembly.blocks.size()},
                {"compound_blocks", g.assembly.compound_blocks},
+               {"collision_pieces", g.assembly.collision_pieces},
                {"stands", g.load.release.stable},
                {"release_max_displacement", g.load.release.max_displacement},
                {"collapse_load_factor", g.load.collapse_load_factor},
@@ -105,7 +113,7 @@ int main(int argc, char** argv) {
       row["repeats"] = repeats;
       rows.push_back(row);
     }
-    Json out = {{"scene", scene_path}, {"rows", rows}};
+    Json out = {{"scene", scene_path}, {"sets", scene_sets}, {"rows", rows}};
     std::ofstream(out_path) << out.dump(2) << "\n";
   } catch (const std::exception& e) {
     std::cerr << "bench_sim_scenes: " << e.what() << "\n";

@@ -23,10 +23,13 @@ namespace {
 // joint on the far side of a reflex crease, which it does not carry: 124 of the Teaser's 232
 // dynamic blocks became compounds of 716 pieces in all.)
 // Not star shaped: one prism per ear-clip triangle.
-std::vector<gen::Block> block_pieces(const gen::Block& blk, int k, bool star, const std::vector<std::array<int, 3>>& tris, double tol) {
-  // joint plane of side face i (corners i, i+1), outward normal; a degenerate face has none
+std::vector<gen::Block> block_pieces(const gen::Block& blk, int k, bool star, const std::vector<std::array<int, 3>>& tris,
+                                     const std::vector<char>& joint, double tol) {
+  // joint plane of side face i (corners i, i+1), outward normal; a degenerate face has none, nor
+  // has a free face on an open edge (it touches nothing, and need not be planar: joint_axes.h)
   std::vector<std::optional<std::pair<Eigen::Vector3d, double>>> planes(static_cast<size_t>(k));
   for (int i = 0; i < k; ++i) {
+    if (!joint[size_t(i)]) continue;
     const int j = (i + 1) % k;
     const int q[4] = {k + i, k + j, j, i};
     Eigen::Vector3d n = Eigen::Vector3d::Zero(), c = Eigen::Vector3d::Zero();
@@ -120,7 +123,18 @@ std::vector<gen::Block> block_pieces(const gen::Block& blk, int k, bool star, co
 
 std::vector<std::vector<gen::Block>> collision_pieces(const gen::ShellBlocks& s, const ShellPhysicsOptions& o) {
   std::vector<std::vector<gen::Block>> out(s.solids.size());
+  // joints: pattern edges of two blocks, or supported at both ends (against an abutment)
+  std::map<std::pair<int, int>, int> uses;
+  auto key = [](int i, int j) { return std::make_pair(std::min(i, j), std::max(i, j)); };
+  for (const gen::BlockInfo& inf : s.info)
+    for (size_t i = 0; i < inf.polygon.size(); ++i) uses[key(inf.polygon[i], inf.polygon[(i + 1) % inf.polygon.size()])]++;
   for (size_t b = 0; b < s.solids.size(); ++b) {
+    const std::vector<int>& poly = s.info[b].polygon;
+    std::vector<char> joint(poly.size(), 1);
+    for (size_t i = 0; i < poly.size(); ++i) {
+      const int p = poly[i], q = poly[(i + 1) % poly.size()];
+      joint[i] = uses[key(p, q)] > 1 || (s.point_supported[size_t(p)] && s.point_supported[size_t(q)]);
+    }
     const gen::ShellBlockLayout& lay = s.layout[b];
     const bool star = lay.extrados_centre >= 0;
     std::vector<std::array<int, 3>> tris;
@@ -129,7 +143,7 @@ std::vector<std::vector<gen::Block>> collision_pieces(const gen::ShellBlocks& s,
         const auto& face = s.solids[b].faces[size_t(f)];
         tris.push_back({face[0], face[1], face[2]});
       }
-    out[b] = block_pieces(s.solids[b], lay.corners, star, tris, o.piece_tolerance * s.thickness);
+    out[b] = block_pieces(s.solids[b], lay.corners, star, tris, joint, o.piece_tolerance * s.thickness);
   }
   return out;
 }

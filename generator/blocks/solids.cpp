@@ -85,8 +85,8 @@ ShellSolid extrude_block(const ShellOffset& shell, const std::vector<int>& f, co
   ShellSolid s;
   Block& blk = s.solid;
   blk.vertices.resize(2 * k + 2, 3);
-  // Side faces along the vertex normals of S: neighbours share their side faces exactly (the
-  // quads are twisted where the normals along an edge turn about it).
+  // Corners on the joint axes (or the vertex normals): neighbours share their side faces exactly
+  // (planar with planar joints; twisted where the normals along an edge turn about it without).
   for (int i = 0; i < k; ++i) {
     const int v = f[size_t(i)];
     blk.vertices.row(i) = shell.top(v).transpose();

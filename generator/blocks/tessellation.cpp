@@ -154,7 +154,44 @@ EdgeUses edge_uses(const std::vector<std::vector<int>>& blocks) {
 
 // The joint axes of the pattern (planar side faces) or the normals, and the twist of every side
 // quad over t.
-void joint_axes_of(ShellBlocks& T, const EdgeUses& uses, bool planar) {
+// Straight corners of the blocks (joint_axes.h): interior angle in plan within `deg` of 180°,
+// both edges joints between two blocks, the corner neither supported nor on the pattern's
+// boundary; each vertex at most once (a vertex of two blocks only is a straight corner of both,
+// with the same two joints, folding inward for one of them unless flat: both_sides).
+std::vector<StraightCorner> straight_corners(const ShellBlocks& T, const std::vector<std::vector<int>>& blocks, const EdgeUses& uses,
+                                             double deg) {
+  std::vector<char> boundary(static_cast<size_t>(T.points.rows()), 0), taken(boundary.size(), 0);
+  for (const auto& [e, n] : uses)
+    if (n < 2) boundary[size_t(e[0])] = boundary[size_t(e[1])] = 1;
+  auto joint = [&](int i, int j) {
+    const auto it = uses.find({std::min(i, j), std::max(i, j)});
+    return it != uses.end() && it->second > 1;
+  };
+  std::vector<StraightCorner> out;
+  if (deg <= 0) return out;
+  std::vector<int> blocks_at(boundary.size(), 0);
+  for (const auto& f : blocks)
+    for (int v : f) blocks_at[size_t(v)]++;
+  for (const auto& f : blocks) {
+    const size_t k = f.size();
+    for (size_t i = 0; i < k; ++i) {
+      const int a = f[(i + k - 1) % k], m = f[i], b = f[(i + 1) % k];
+      if (taken[size_t(m)] || boundary[size_t(m)] || T.point_supported[size_t(m)] || !joint(a, m) || !joint(m, b)) continue;
+      const Eigen::Vector2d u = (T.points.row(a) - T.points.row(m)).head<2>().transpose(),
+                            w = (T.points.row(b) - T.points.row(m)).head<2>().transpose();
+      double interior = std::atan2(w.x() * u.y() - w.y() * u.x(), w.dot(u)) * 180 / M_PI;  // from m→b to m→a, ccw
+      if (interior < 0) interior += 360;
+      if (std::abs(interior - 180) > deg) continue;
+      taken[size_t(m)] = 1;
+      out.push_back({a, m, b, blocks_at[size_t(m)] == 2});
+    }
+  }
+  return out;
+}
+
+void joint_axes_of(ShellBlocks& T, const std::vector<std::vector<int>>& blocks, const EdgeUses& uses, const HeightField& surface,
+                   const TessellationOptions& o) {
+  const bool planar = o.planar_joints;
   const auto t0 = Clock::now();
   // The joints: pattern edges shared by two blocks, and boundary edges supported at both ends
   // (faces against an abutment). A free face on an open edge touches nothing: it need not be
@@ -163,8 +200,15 @@ void joint_axes_of(ShellBlocks& T, const EdgeUses& uses, bool planar) {
   for (const auto& [e, n] : uses)
     if (n > 1 || (T.point_supported[size_t(e[0])] && T.point_supported[size_t(e[1])])) edges.push_back(e);
   if (planar) {
-    const JointAxesResult ja = joint_axes(T.points, T.normals, edges);
+    const std::vector<StraightCorner> straights = straight_corners(T, blocks, uses, o.straight_corner_deg);
+    const JointAxesResult ja =
+        joint_axes(T.points, T.normals, edges, straights, [&](double x, double y) { return surface.height(x, y); });
     T.axes = ja.axes;
+    T.points = ja.points;
+    T.metrics.straight_corners = ja.straight_corners;
+    T.metrics.straight_folded = ja.folded_corners;
+    T.metrics.straight_fold_max = ja.max_fold;
+    T.metrics.straight_shift_max = ja.max_shift;
     T.metrics.joint_axis_deviation_deg = ja.max_deviation_deg;
     T.metrics.joint_lean_deg = ja.max_lean_deg;
     T.metrics.joint_lean_p95_deg = ja.p95_lean_deg;
@@ -239,7 +283,7 @@ ShellBlocks tessellate(const Domain& domain, const HeightField& surface, const s
   const std::vector<std::vector<int>> blocks = block_pattern(T, me, score, F.dir, o);
   const EdgeUses uses = edge_uses(blocks);
   count_blocks(T.metrics, blocks, uses, T.points);
-  joint_axes_of(T, uses, o.planar_joints);
+  joint_axes_of(T, blocks, uses, surface, o);
   T.info = block_info(T.points, T.normals, T.axes, T.point_supported, blocks, me.on_open, F.any_open, o.thickness);
   T.open_edge_points = open_edge_points(T.point_supported, blocks, me.on_open);
   T.metrics.time_pattern_s = since(tp);

@@ -39,6 +39,11 @@ struct TessellationOptions {
   /// Planar joints (joint_axes.h): corners on axes chosen so that every side face is planar;
   /// false: along the vertex normals as in the paper (side quads twist).
   bool planar_joints = true;
+  /// With planar joints: a block's corner whose interior angle in plan is within this of 180°
+  /// (the middle of a merged hexagon's long side) moves across its chord so that its two
+  /// joints become one plane (joint_axes.h, StraightCorner); 0: no corner moves, and the fold
+  /// there makes the block a compound of convex pieces in Bullet.
+  double straight_corner_deg = 20.0;
   double convex_tolerance = 0.05;  ///< concavity depth / block diameter above which a block is flagged
   double form_spacing = 0.0;  ///< edge length of the form diagram [m] (0 = unknown): a lower bound of `size`
   // Pattern heuristics (the defaults are those the bundled scenes were made with); d is the

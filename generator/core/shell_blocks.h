@@ -59,6 +59,11 @@ struct TessellationMetrics {
   /// the plane of its edge and mean normal, max and 95th percentile [deg] (joint_axes.h).
   double joint_twist_max = 0.0, joint_twist_p95 = 0.0, joint_axis_deviation_deg = 0.0, joint_lean_deg = 0.0,
          joint_lean_p95_deg = 0.0;
+  /// Straight corners made flat (TessellationOptions::straight_corner_deg; those that would fold
+  /// inward): how many, the largest inward fold left over all straight corners (sine) and the
+  /// largest move of a corner across its chord [m].
+  int straight_corners = 0, straight_folded = 0;  ///< made flat; left folded inward (move too long)
+  double straight_fold_max = 0.0, straight_shift_max = 0.0;
   double time_joint_axes_s = 0.0;
   double time_quad_mesh_s = 0.0, time_pattern_s = 0.0, time_solids_s = 0.0, time_total_s = 0.0;
 };

@@ -743,3 +743,73 @@ TEST(JointAxes, CurvatureLinesKeepTheNormalsTwistedNetsAreCorrected) {
     EXPECT_LT(std::abs(a.cross(b).dot(d)), 1e-11);
   }
 }
+
+// Straight corners (the middles of running-bond bricks' long sides) on a spherical cap with
+// courses along the parallels: a bed joint of two planar facets through the sphere's centre
+// folds at the middle vertex, inward for the brick below the course line (a chord polyline seen
+// from outside its circle) and outward for the brick above — so half the bricks are non-convex
+// until their straight corners move. Checked on the offset corners themselves: every corner
+// made flat has its six corner points (top and bottom of a, m, b) in one plane, the edges stay
+// planar, the moved points stay on the sphere, the salient corners are not moved.
+TEST(JointAxes, StraightCornersThatFoldInwardAreMadeFlatOnS) {
+  const int n = 8;
+  Eigen::MatrixX3d P((n + 1) * (n + 1), 3), N(P.rows(), 3);
+  std::vector<std::array<int, 2>> E;
+  auto id = [&](int i, int j) { return i * (n + 1) + j; };
+  for (int i = 0; i <= n; ++i)
+    for (int j = 0; j <= n; ++j) {
+      const double lon = 0.2 + 1.0 * i / n, lat = 0.3 + 0.8 * j / n;
+      P.row(id(i, j)) << std::cos(lat) * std::cos(lon), std::cos(lat) * std::sin(lon), std::sin(lat);
+      N.row(id(i, j)) = P.row(id(i, j));
+      if (i < n) E.push_back({id(i, j), id(i + 1, j)});
+      if (j < n && (i + j) % 2 == 0) E.push_back({id(i, j), id(i, j + 1)});
+    }
+  // each interior vertex is the middle of the brick on the side without its head joint; blocks
+  // counter-clockwise in plan: a brick's inner (higher) course runs towards smaller longitude
+  std::vector<StraightCorner> straights;
+  for (int i = 1; i < n; ++i)
+    for (int j = 1; j < n; ++j)
+      straights.push_back((i + j) % 2 == 0 ? StraightCorner{id(i + 1, j), id(i, j), id(i - 1, j)}
+                                           : StraightCorner{id(i - 1, j), id(i, j), id(i + 1, j)});
+  const double h = 0.025;  // half thickness
+  auto corner = [&](const JointAxesResult& r, int v, double side) {
+    const Eigen::Vector3d p = r.points.row(v), d = r.axes.row(v), nv = N.row(v);
+    return Eigen::Vector3d(p + side * h * d / d.dot(nv));
+  };
+  // inward fold of corner c, from the corner points: how far b's corners lie outside the plane
+  // of the face a-m (outward: to the right of a → m in plan)
+  auto inward = [&](const JointAxesResult& r, const StraightCorner& c) {
+    const Eigen::Vector3d at = corner(r, c.a, 1), mt = corner(r, c.m, 1), mb = corner(r, c.m, -1);
+    Eigen::Vector3d nrm = (mt - at).cross(mb - mt).normalized();
+    if (nrm.dot(Eigen::Vector3d(0, 0, 1).cross(mt - at)) > 0) nrm = -nrm;  // (m − a) × up points inward
+    return std::max(nrm.dot(corner(r, c.b, 1) - mt), nrm.dot(corner(r, c.b, -1) - mt));
+  };
+  const JointAxesResult before = joint_axes(P, N, E);
+  int reflex = 0;
+  for (const auto& c : straights) reflex += inward(before, c) > 1e-6;
+  EXPECT_GT(reflex, 10);                        // the chord polylines below the course lines
+  EXPECT_LT(reflex, int(straights.size()) - 10);  // not those above them
+  const JointAxesResult r = joint_axes(P, N, E, straights, [](double x, double y) { return std::sqrt(1 - x * x - y * y); });
+  EXPECT_LT(r.max_residual, 1e-11);
+  EXPECT_GE(r.straight_corners, reflex);
+  EXPECT_EQ(r.folded_corners, 0);
+  EXPECT_LT(r.max_fold, 1e-11);
+  int moved = 0;
+  for (const auto& c : straights) {
+    EXPECT_LT(inward(r, c), 1e-10) << c.m;
+    const double shift = (r.points.row(c.m) - P.row(c.m)).norm();
+    EXPECT_NEAR(r.points.row(c.m).norm(), 1.0, 1e-12) << c.m;  // on S
+    EXPECT_LT(shift, 0.25 * (P.row(c.m) - P.row(c.a)).norm()) << c.m;
+    if (shift == 0) continue;
+    ++moved;  // flat: all six corner points in one plane
+    const Eigen::Vector3d at = corner(r, c.a, 1), mt = corner(r, c.m, 1), mb = corner(r, c.m, -1);
+    const Eigen::Vector3d nrm = (mt - at).cross(mb - mt).normalized();
+    for (const Eigen::Vector3d& q : {corner(r, c.a, -1), corner(r, c.b, 1), corner(r, c.b, -1)}) EXPECT_LT(std::abs(nrm.dot(q - mt)), 1e-10) << c.m;
+  }
+  EXPECT_EQ(moved, r.straight_corners);
+  EXPECT_LT(moved, int(straights.size()));  // salient corners stay where they are
+  for (const auto& e : E) {                 // every joint still planar, on the corner points
+    const Eigen::Vector3d bi = corner(r, e[0], -1), bj = corner(r, e[1], -1), tj = corner(r, e[1], 1), ti = corner(r, e[0], 1);
+    EXPECT_LT(side_quad_twist(bi, bj, tj, ti), 1e-12);
+  }
+}

@@ -38,9 +38,10 @@ const gen::ShellBlocks& barrel() {
 }
 
 // Doubly curved cap on the unit square, supported all round: merged hexagons whose straight
-// corners crease (the two joint planes of a long side differ). `planar`: planar joints (the
-// default) or the paper's extrusion along the normals (twisted side quads).
-gen::ShellBlocks make_cap(bool planar) {
+// corners crease (the two joint planes of a long side differ) unless they are made flat
+// (`straight_deg`, TessellationOptions::straight_corner_deg; 0: folded). `planar`: planar joints
+// (the default) or the paper's extrusion along the normals (twisted side quads).
+gen::ShellBlocks make_cap(bool planar, double straight_deg = gen::TessellationOptions{}.straight_corner_deg) {
   gen::Domain d{{{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}, {}};
   auto S = gen::make_expression_field("0.9*(1 - 0.5*x^2 - 0.3*y^2 - 0.2*x*y) + 0.05");
   std::vector<gen::SupportSpec> sup;
@@ -51,6 +52,7 @@ gen::ShellBlocks make_cap(bool planar) {
   o.thickness = 0.08;
   o.domain_vertices = 3000;
   o.planar_joints = planar;
+  o.straight_corner_deg = straight_deg;
   return gen::tessellate(d, *S, sup, o, "cap");
 }
 const gen::ShellBlocks& cap() {
@@ -90,16 +92,13 @@ int points_inside(const Eigen::MatrixX3d& v, const gen::Block& nb, double shrink
   return inside;
 }
 
-}  // namespace
+struct PieceOracle {
+  int split = 0, shapes = 0, piece_hits = 0, hull_hits = 0, blocks_hull_overlaps = 0;
+};
 
-// The convex shapes a block collides as must stay out of every neighbour: sampled points of
-// each piece's hull are tested against the neighbours' true solids (winding number, shrunk by
-// 1e-3 of their size) — an oracle that knows nothing of joint planes or radial cuts — and each
-// side face must lie whole in one shape (a joint split between pieces would rock). Control:
-// the same samples of a split block's own hull do reach into a neighbour, so the oracle sees
-// the overlap the pieces avoid.
-TEST(ShellPhysics, CollisionPiecesStayOutOfEveryNeighbour) {
-  const auto& t = cap();
+// Sampled points of every shape a block collides as (its pieces, or its own hull) tested
+// against the neighbours' true solids, and each side face checked to lie whole in one shape.
+PieceOracle piece_oracle(const gen::ShellBlocks& t, const char* name) {
   const auto pieces = sim::collision_pieces(t);
   std::map<std::pair<int, int>, std::vector<int>> edge_blocks;
   for (size_t b = 0; b < t.info.size(); ++b)
@@ -111,12 +110,12 @@ TEST(ShellPhysics, CollisionPiecesStayOutOfEveryNeighbour) {
   for (const auto& [e, bs] : edge_blocks)
     if (bs.size() == 2) nbrs[size_t(bs[0])].insert(bs[1]), nbrs[size_t(bs[1])].insert(bs[0]);
   std::mt19937 rng(7);
-  int split = 0, n_pieces = 0, piece_hits = 0, hull_hits = 0, blocks_hull_overlaps = 0;
+  PieceOracle o;
   for (size_t b = 0; b < t.solids.size(); ++b) {
     std::vector<Eigen::MatrixX3d> shapes;
     for (const auto& p : pieces[b]) shapes.push_back(p.vertices);
     if (shapes.empty()) shapes.push_back(t.solids[b].vertices);
-    else ++split;
+    else ++o.split;
     // and every side face (its four corners) is carried whole by one shape: no joint is split
     const auto& lay = t.layout[b];
     for (int i = 0; i < lay.corners; ++i) {
@@ -129,22 +128,42 @@ TEST(ShellPhysics, CollisionPiecesStayOutOfEveryNeighbour) {
             if (v.row(q) == t.solids[b].vertices.row(r)) { ++found; break; }
         carried = carried || found == 4;
       }
-      EXPECT_TRUE(carried) << "block " << b << " face " << i;
+      EXPECT_TRUE(carried) << name << " block " << b << " face " << i;
     }
-    n_pieces += int(shapes.size());
+    o.shapes += int(shapes.size());
     int own_hull = 0;
     for (int nb : nbrs[b]) {
-      for (const auto& v : shapes) piece_hits += points_inside(v, t.solids[size_t(nb)], 1e-3, rng, 400);
+      for (const auto& v : shapes) o.piece_hits += points_inside(v, t.solids[size_t(nb)], 1e-3, rng, 400);
       if (!pieces[b].empty()) own_hull += points_inside(t.solids[b].vertices, t.solids[size_t(nb)], 1e-3, rng, 400);
     }
-    hull_hits += own_hull;
-    blocks_hull_overlaps += own_hull > 0;
+    o.hull_hits += own_hull;
+    o.blocks_hull_overlaps += own_hull > 0;
   }
-  std::printf("cap: %zu blocks, %d split into %d shapes in all; sampled points inside a neighbour: pieces %d, whole hulls of the split blocks %d (%d blocks)\n",
-              t.solids.size(), split, n_pieces, piece_hits, hull_hits, blocks_hull_overlaps);
-  EXPECT_EQ(piece_hits, 0);
-  ASSERT_GT(split, 0) << "the cap has creased blocks";
-  EXPECT_GT(blocks_hull_overlaps, 0) << "the oracle sees a hull bridging a crease";
+  std::printf("%s: %zu blocks, %d split into %d shapes in all; sampled points inside a neighbour: shapes %d, whole hulls of the split blocks %d (%d blocks)\n",
+              name, t.solids.size(), o.split, o.shapes, o.piece_hits, o.hull_hits, o.blocks_hull_overlaps);
+  return o;
+}
+
+}  // namespace
+
+// The convex shapes a block collides as must stay out of every neighbour: sampled points of
+// each piece's hull are tested against the neighbours' true solids (winding number, shrunk by
+// 1e-3 of their size) — an oracle that knows nothing of joint planes or radial cuts — and each
+// side face must lie whole in one shape (a joint split between pieces would rock). On the cap
+// with its straight corners left folded, control: the same samples of a split block's own hull
+// do reach into a neighbour, so the oracle sees the overlap the pieces avoid. With the straight
+// corners made flat (the default) the blocks' own hulls are used far more often, and stay out.
+TEST(ShellPhysics, CollisionPiecesStayOutOfEveryNeighbour) {
+  const gen::ShellBlocks folded = make_cap(true, 0.0);
+  const PieceOracle f = piece_oracle(folded, "cap, straight corners folded");
+  EXPECT_EQ(f.piece_hits, 0);
+  ASSERT_GT(f.split, 0) << "the cap has creased blocks";
+  EXPECT_GT(f.blocks_hull_overlaps, 0) << "the oracle sees a hull bridging a crease";
+  const PieceOracle d = piece_oracle(cap(), "cap, straight corners flat");
+  EXPECT_EQ(d.piece_hits, 0);
+  EXPECT_GT(cap().metrics.straight_corners, 10);
+  EXPECT_LT(d.split, f.split / 2);
+  EXPECT_LT(d.shapes, f.shapes);
 }
 
 TEST(ShellLayout, FaceRolesPartitionEveryBlockAndCornersAreThicknessApart) {
