@@ -34,3 +34,7 @@ masonry_set_warnings(bench_lp)
 add_executable(bench_sim_scenes bench_sim_scenes.cpp)
 target_link_libraries(bench_sim_scenes PRIVATE masonry::pipeline nlohmann_json::nlohmann_json)
 masonry_set_warnings(bench_sim_scenes)
+
+add_executable(bench_pieces bench_pieces.cpp)
+target_link_libraries(bench_pieces PRIVATE masonry::pipeline nlohmann_json::nlohmann_json)
+masonry_set_warnings(bench_pieces)
