@@ -408,6 +408,8 @@ INSTANTIATE_TEST_SUITE_P(
                 "/form_diagram/generate/vertices"},
         BadCase{"blocks count 1", R"j({"blocks": {"count": 1}})j", "/blocks/count"},
         BadCase{"blocks negative thickness", R"j({"blocks": {"thickness": -0.1}})j", "/blocks/thickness"},
+        BadCase{"straight corner angle 90", R"j({"blocks": {"straight_corner_deg": 90}})j", "/blocks/straight_corner_deg"},
+        BadCase{"straight corner angle a string", R"j({"blocks": {"straight_corner_deg": "20"}})j", "/blocks/straight_corner_deg"},
         BadCase{"unknown descent", R"j({"fit": {"descent": "newton"}})j", "/fit/descent"},
         BadCase{"unknown reciprocal method", R"j({"fit": {"reciprocal_method": "lsq"}})j", "/fit/reciprocal_method"},
         BadCase{"move_form not a bool", R"j({"fit": {"move_form": 1}})j", "/fit/move_form"},
