@@ -162,12 +162,8 @@ JointAxesResult solve_axes(const Eigen::MatrixX3d& P0, const Eigen::MatrixX3d& N
     alpha = std::max(1e-12, 0.1 * alpha);
     res.iterations = it + 1;
   }
-  res.points = P;
-  for (int k = 0; k < ns; ++k) {
-    res.max_fold = std::max(res.max_fold, std::abs(fold(k)));
-    const int m = straights[size_t(k)].m;
-    res.max_shift = std::max(res.max_shift, (P.row(m) - P0.row(m)).norm());
-  }
+  res.points = P;  // the folds are measured by joint_axes, over all straight corners
+  for (const StraightCorner& c : straights) res.max_shift = std::max(res.max_shift, (P.row(c.m) - P0.row(c.m)).norm());
   res.axes.resize(nv, 3);
   for (int v = 0; v < nv; ++v) {
     const Eigen::Vector3d d = axis(v).normalized();
