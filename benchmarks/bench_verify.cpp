@@ -2,6 +2,7 @@
 // thicknesses: LP verdict and point-load factor next to Bullet's verdict and measured collapse
 // load; stack; incline) and verdict speed against block count (barrel vaults up to ~1,000+ blocks).
 // Writes OUTDIR/crosscheck.{md,json} and OUTDIR/verify_speed.json. Usage: bench_verify OUTDIR
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -14,6 +15,16 @@
 using namespace masonry;
 using Json = nlohmann::ordered_json;
 
+namespace {
+// "480 Hz, 30 iterations": the preset as it is in this build, not as it once was.
+std::string label(const std::string& name) {
+  const sim::SimSettings s = sim::preset(name);
+  std::ostringstream o;
+  o << std::lround(1.0 / s.world.time_step_s) << " Hz, " << s.world.solver_iterations << " iterations";
+  return o.str();
+}
+}  // namespace
+
 int main(int argc, char** argv) {
   if (argc < 2) {
     std::cerr << "usage: bench_verify OUTDIR\n";
@@ -25,7 +36,7 @@ int main(int argc, char** argv) {
   std::ostringstream md;
   md << "# Static verifier (LP) vs Bullet module\n\n"
      << "20-voussoir semicircular arch (R = 1 m, μ = 0.8; limit analysis t/R = 0.1075), point load at block 5,\n"
-     << "Bullet preset `screening` (240 Hz, 50 iterations) and `reference` (1000 Hz, 20 iterations).\n\n"
+     << "Bullet preset `screening` (" << label("screening") << ") and `reference` (" << label("reference") << ").\n\n"
      << "| t/R | LP verdict | LP λ (point load) | Bullet screening: stands / λ | Bullet reference: stands / λ | agree |\n|---|---|---|---|---|---|\n";
   for (double t : {0.09, 0.105, 0.11, 0.12, 0.15, 0.2}) {
     sim::ArchParams p;

@@ -310,8 +310,8 @@ SimSettings preset(const std::string& name) {
   SimSettings s;
   s.preset = name;
   if (name == "screening") {
-    s.world.time_step_s = 1.0 / 240.0;
-    s.world.solver_iterations = 50;
+    s.world.time_step_s = 1.0 / 480.0;
+    s.world.solver_iterations = 30;
     s.gravity_ramp_s = 2.0;
     s.formwork_lower_s = 0.0;
     s.settle_s = 6.0;

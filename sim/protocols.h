@@ -60,7 +60,8 @@ struct SimSettings {
   std::function<void(const char* stage, double simulated_s, double factor, double max_displacement)> progress;
 };
 
-/// "screening" (240 Hz, 50 iterations, 2 s ramp) or "reference" (1000 Hz, 20 iterations,
+/// "screening" (480 Hz, 30 iterations, 2 s ramp; the cheapest setting inside both arch goals,
+/// benchmarks/results/2core-x86_64/arch_solver_study) or "reference" (1000 Hz, 20 iterations,
 /// 6 s ramp with damping, 10 s settle; notes/bullet-module.md's +1.1 % recipe).
 /// \throws std::invalid_argument for another name.
 SimSettings preset(const std::string& name);

@@ -13,8 +13,8 @@ namespace masonry::sim {
 
 struct WorldDef {
   Eigen::Vector3d gravity{0.0, 0.0, -9.81};  // [m/s^2]
-  double time_step_s = 1.0 / 240.0;          // fixed step
-  int solver_iterations = 50;                // sequential impulse iterations
+  double time_step_s = 1.0 / 480.0;          // fixed step (the screening preset's)
+  int solver_iterations = 30;                // sequential impulse iterations
   double margin_m = 1e-3;                    // collision margin of hulls (true vertices kept)
   bool friction_anchors = true;              // CF_HAS_FRICTION_ANCHOR: no slow creep
   bool two_friction_directions = true;       // + no velocity-dependent friction direction

@@ -3,7 +3,8 @@
 // arch after the screening release; it changes only when the simulation itself changes (Bullet
 // version, world settings, protocol, assembly geometry) — then re-measure it, say why in the
 // commit, and check the physics tests still hold. Last change: the hull-pair separating-axis
-// cache (sim/sat_cache.h) and the settle that ends once the displacements rest.
+// cache (sim/sat_cache.h) and the settle that ends once the displacements rest, then the screening
+// preset at 480 Hz x 30 (issue 18: inside both arch goals).
 #include <gtest/gtest.h>
 
 #include <cinttypes>
@@ -30,7 +31,7 @@ TEST(Determinism, SmallArchReleaseHasTheCommittedStateHash) {
   EXPECT_EQ(a.state_hash, b.state_hash) << "two runs in one process differ";
   EXPECT_TRUE(a.stable);
   std::printf("state hash %016" PRIx64 "\n", a.state_hash);
-  EXPECT_EQ(a.state_hash, UINT64_C(0x724a0d00712111e4)) << "re-measure only when the simulation changed on purpose";
+  EXPECT_EQ(a.state_hash, UINT64_C(0x83e722fda8f5a82c)) << "re-measure only when the simulation changed on purpose";
 }
 
 }  // namespace
