@@ -15,7 +15,7 @@ if(MASONRY_ENABLE_SANITIZERS)
   set_property(SOURCE form/remesh_cgal.cpp APPEND PROPERTY COMPILE_OPTIONS -fno-sanitize=vptr)
 endif()
 
-add_library(masonry_core core/block.cpp core/domain.cpp core/height_field.cpp core/input_file.cpp core/json_reader.cpp core/raster.cpp)
+add_library(masonry_core core/block.cpp core/domain.cpp core/height_field.cpp core/input_file.cpp core/json_reader.cpp core/pattern_edges.cpp core/raster.cpp)
 add_library(masonry::core ALIAS masonry_core)
 target_include_directories(masonry_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(masonry_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE stb)

@@ -8,25 +8,20 @@
 #include <stdexcept>
 
 #include "generator/core/errors.h"
+#include "generator/core/pattern_edges.h"
 
 namespace masonry::sim {
 
 std::vector<bool> fixed_blocks(const gen::ShellBlocks& t, bool fix_supported) {
-  // pattern edges on the boundary (one block) with both ends supported: abutted faces
-  std::map<std::pair<int, int>, int> edge_count;
-  for (const auto& inf : t.info)
-    for (size_t k = 0; k < inf.polygon.size(); ++k) {
-      const int u = inf.polygon[k], v = inf.polygon[(k + 1) % inf.polygon.size()];
-      edge_count[{std::min(u, v), std::max(u, v)}]++;
-    }
+  // faces against an abutment (generator/core/pattern_edges.h)
+  const gen::PatternEdges pattern = gen::pattern_edges(t);
   std::vector<bool> fixed(t.info.size(), false);
   for (size_t b = 0; b < t.info.size(); ++b) {
     const auto& inf = t.info[b];
     bool abutted = false;
     for (size_t k = 0; k < inf.polygon.size(); ++k) {
       const int u = inf.polygon[k], v = inf.polygon[(k + 1) % inf.polygon.size()];
-      abutted = abutted || (t.point_supported[size_t(u)] && t.point_supported[size_t(v)] &&
-                            edge_count[{std::min(u, v), std::max(u, v)}] == 1);
+      abutted = abutted || pattern.role(u, v) == gen::EdgeRole::Abutment;
     }
     fixed[b] = inf.supported && (fix_supported || !abutted);
   }

@@ -1,5 +1,7 @@
 #include "sim/shell_physics.h"
 
+#include "generator/core/pattern_edges.h"
+
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -123,18 +125,12 @@ std::vector<gen::Block> block_pieces(const gen::Block& blk, int k, bool star, co
 
 std::vector<std::vector<gen::Block>> collision_pieces(const gen::ShellBlocks& s, const ShellPhysicsOptions& o) {
   std::vector<std::vector<gen::Block>> out(s.solids.size());
-  // joints: pattern edges of two blocks, or supported at both ends (against an abutment)
-  std::map<std::pair<int, int>, int> uses;
-  auto key = [](int i, int j) { return std::make_pair(std::min(i, j), std::max(i, j)); };
-  for (const gen::BlockInfo& inf : s.info)
-    for (size_t i = 0; i < inf.polygon.size(); ++i) uses[key(inf.polygon[i], inf.polygon[(i + 1) % inf.polygon.size()])]++;
+  // joints: interfaces and faces against an abutment (generator/core/pattern_edges.h)
+  const gen::PatternEdges pattern = gen::pattern_edges(s);
   for (size_t b = 0; b < s.solids.size(); ++b) {
     const std::vector<int>& poly = s.info[b].polygon;
     std::vector<char> joint(poly.size(), 1);
-    for (size_t i = 0; i < poly.size(); ++i) {
-      const int p = poly[i], q = poly[(i + 1) % poly.size()];
-      joint[i] = uses[key(p, q)] > 1 || (s.point_supported[size_t(p)] && s.point_supported[size_t(q)]);
-    }
+    for (size_t i = 0; i < poly.size(); ++i) joint[i] = pattern.joint(poly[i], poly[(i + 1) % poly.size()]);
     const gen::ShellBlockLayout& lay = s.layout[b];
     const bool star = lay.extrados_centre >= 0;
     std::vector<std::array<int, 3>> tris;
@@ -149,15 +145,13 @@ std::vector<std::vector<gen::Block>> collision_pieces(const gen::ShellBlocks& s,
 }
 
 std::vector<gen::Block> abutments(const gen::ShellBlocks& s, const ShellPhysicsOptions& o) {
-  // pattern edge -> blocks, and the extrados/intrados corner of each pattern vertex
-  std::map<std::pair<int, int>, std::vector<int>> edge_blocks;
+  // the extrados/intrados corner of each pattern vertex
   std::map<int, std::pair<Eigen::Vector3d, Eigen::Vector3d>> corner;  // vertex -> (top, bottom)
   std::map<int, int> vertex_blocks;                                    // vertex -> blocks with that corner
   for (size_t b = 0; b < s.info.size(); ++b) {
     const auto& f = s.info[b].polygon;
     for (size_t k = 0; k < f.size(); ++k) {
-      const int u = f[k], v = f[(k + 1) % f.size()];
-      edge_blocks[{std::min(u, v), std::max(u, v)}].push_back(int(b));
+      const int u = f[k];
       ++vertex_blocks[u];
       const auto& lay = s.layout[b];
       corner[u] = {s.solids[b].vertices.row(lay.extrados_corner(int(k))).transpose(),
@@ -168,13 +162,14 @@ std::vector<gen::Block> abutments(const gen::ShellBlocks& s, const ShellPhysicsO
   auto bot = [&](int v) { return corner.at(v).second; };
   const double trim = o.abutment_end_trim;
   std::vector<gen::Block> out;
-  for (const auto& [e, bs] : edge_blocks) {
-    if (bs.size() != 1 || !(s.point_supported[size_t(e.first)] && s.point_supported[size_t(e.second)])) continue;
+  const gen::PatternEdges pattern = gen::pattern_edges(s);
+  for (const auto& [e, bs] : pattern.all()) {
+    if (pattern.role(e[0], e[1]) != gen::EdgeRole::Abutment) continue;  // pattern_edges.h
     // orient (a, b) as in the block (counter-clockwise), outward = right of a -> b
     const auto& f = s.info[size_t(bs[0])].polygon;
-    int a = e.first, bq = e.second;
+    int a = e[0], bq = e[1];
     for (size_t k = 0; k < f.size(); ++k)
-      if (f[k] == e.second && f[(k + 1) % f.size()] == e.first) std::swap(a, bq);
+      if (f[k] == e[1] && f[(k + 1) % f.size()] == e[0]) std::swap(a, bq);
     const Eigen::Vector2d dir = (s.points.row(bq).head<2>() - s.points.row(a).head<2>()).normalized();
     const Eigen::Vector3d out_dir(dir.y(), -dir.x(), 0.0);
     const double w = o.abutment_depth * s.thickness;

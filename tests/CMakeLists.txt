@@ -17,7 +17,8 @@ add_executable(generator_tests
   generator/loads_test.cpp
   generator/metrics_test.cpp
   generator/equilibrium_fit_test.cpp
-  generator/block_forces_test.cpp)
+  generator/block_forces_test.cpp
+  generator/pattern_edges_test.cpp)
 target_include_directories(generator_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(generator_tests PRIVATE ${MASONRY_TEST_DEFS})
 target_link_libraries(generator_tests PRIVATE masonry::generator nlohmann_json::nlohmann_json assimp::assimp TinyGLTF::TinyGLTF GTest::gtest_main)

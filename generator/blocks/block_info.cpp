@@ -7,34 +7,22 @@
 
 #include "generator/blocks/polygons.h"
 #include "generator/blocks/solids.h"
+#include "generator/core/pattern_edges.h"
 
 namespace masonry::gen {
 namespace {
 
-using EdgeBlocks = std::map<std::pair<int, int>, std::vector<int>>;
-
-EdgeBlocks blocks_of_edges(const std::vector<std::vector<int>>& blocks) {
-  EdgeBlocks edge_blocks;
-  for (int b = 0; b < int(blocks.size()); ++b) {
-    const auto& f = blocks[size_t(b)];
-    for (size_t k = 0; k < f.size(); ++k) edge_blocks[edge_key(f[k], f[(k + 1) % f.size()])].push_back(b);
-  }
-  return edge_blocks;
-}
-
 // Supported flags and neighbours with interface areas (ascending neighbour ids).
 void adjacency(const ShellOffset& shell, const std::vector<char>& point_supported, const std::vector<std::vector<int>>& blocks,
-               const EdgeBlocks& edge_blocks, std::vector<BlockInfo>& info) {
+               const PatternEdges& pattern, std::vector<BlockInfo>& info) {
   const int nb = int(blocks.size());
   std::vector<std::map<int, double>> nbr(static_cast<size_t>(nb));
-  std::vector<char> on_boundary(static_cast<size_t>(shell.points.rows()), 0);
-  for (const auto& [e, bs] : edge_blocks)
-    if (bs.size() == 1) on_boundary[size_t(e.first)] = on_boundary[size_t(e.second)] = 1;
-  for (const auto& [e, bs] : edge_blocks) {
-    if (point_supported[size_t(e.first)] && point_supported[size_t(e.second)])
+  const std::vector<char> on_boundary = pattern.boundary_vertices(size_t(shell.points.rows()));
+  for (const auto& [e, bs] : pattern.all()) {
+    if (point_supported[size_t(e[0])] && point_supported[size_t(e[1])])
       for (int b : bs) info[size_t(b)].supported = true;  // boundary supports and walls
     if (bs.size() == 2) {
-      const Eigen::Vector3d t0 = shell.top(e.first), t1 = shell.top(e.second), b0 = shell.bot(e.first), b1 = shell.bot(e.second);
+      const Eigen::Vector3d t0 = shell.top(e[0]), t1 = shell.top(e[1]), b0 = shell.bot(e[0]), b1 = shell.bot(e[1]);
       const double area = 0.5 * (b1 - b0).cross(t0 - b0).norm() + 0.5 * (t1 - b1).cross(t0 - b1).norm();
       nbr[size_t(bs[0])][bs[1]] += area;
       nbr[size_t(bs[1])][bs[0]] += area;
@@ -77,7 +65,7 @@ std::vector<BlockInfo> block_info(const Eigen::MatrixX3d& points, const Eigen::M
     info[b].polygon = blocks[b];
   }
   const ShellOffset shell{points, normals, axes, 0.5 * thickness};
-  adjacency(shell, point_supported, blocks, blocks_of_edges(blocks), info);
+  adjacency(shell, point_supported, blocks, PatternEdges(blocks, point_supported), info);
   courses(blocks, any_open ? on_open : point_supported, info);
   return info;
 }
@@ -85,10 +73,10 @@ std::vector<BlockInfo> block_info(const Eigen::MatrixX3d& points, const Eigen::M
 std::vector<std::vector<int>> open_edge_points(const std::vector<char>& point_supported,
                                                const std::vector<std::vector<int>>& blocks, const std::vector<char>& on_open) {
   std::vector<std::vector<int>> out;
-  for (const auto& [e, bs] : blocks_of_edges(blocks))
-    if (bs.size() == 1 && on_open[size_t(e.first)] && on_open[size_t(e.second)] &&
-        !(point_supported[size_t(e.first)] && point_supported[size_t(e.second)]))
-      out.push_back({e.first, e.second});
+  const PatternEdges pattern(blocks, point_supported);
+  for (const auto& [e, bs] : pattern.all())  // free faces (pattern_edges.h) along the open boundary
+    if (pattern.role(e[0], e[1]) == EdgeRole::Free && on_open[size_t(e[0])] && on_open[size_t(e[1])])
+      out.push_back({e[0], e[1]});
   return out;
 }
 

@@ -14,6 +14,7 @@
 #include "generator/blocks/polygons.h"
 #include "generator/blocks/quad_mesh.h"
 #include "generator/core/errors.h"
+#include "generator/core/pattern_edges.h"
 #include "generator/form/cross_field.h"
 #include "generator/form/form_generate.h"
 
@@ -143,30 +144,17 @@ std::vector<std::vector<int>> block_pattern(ShellBlocks& T, const MeshEdges& me,
   return blocks;
 }
 
-// Undirected pattern edge (i < j) → number of blocks whose polygon has it (1: boundary).
-using EdgeUses = std::map<std::array<int, 2>, int>;
-EdgeUses edge_uses(const std::vector<std::vector<int>>& blocks) {
-  EdgeUses uses;
-  for (const auto& f : blocks)
-    for (size_t k = 0; k < f.size(); ++k) uses[{std::min(f[k], f[(k + 1) % f.size()]), std::max(f[k], f[(k + 1) % f.size()])}]++;
-  return uses;
-}
-
 // The joint axes of the pattern (planar side faces) or the normals, and the twist of every side
 // quad over t.
 // Straight corners of the blocks (joint_axes.h): interior angle in plan within `deg` of 180°,
 // both edges joints between two blocks, the corner neither supported nor on the pattern's
 // boundary; each vertex at most once (a vertex of two blocks only is a straight corner of both,
 // with the same two joints, folding inward for one of them unless flat: both_sides).
-std::vector<StraightCorner> straight_corners(const ShellBlocks& T, const std::vector<std::vector<int>>& blocks, const EdgeUses& uses,
-                                             double deg) {
-  std::vector<char> boundary(static_cast<size_t>(T.points.rows()), 0), taken(boundary.size(), 0);
-  for (const auto& [e, n] : uses)
-    if (n < 2) boundary[size_t(e[0])] = boundary[size_t(e[1])] = 1;
-  auto joint = [&](int i, int j) {
-    const auto it = uses.find({std::min(i, j), std::max(i, j)});
-    return it != uses.end() && it->second > 1;
-  };
+std::vector<StraightCorner> straight_corners(const ShellBlocks& T, const std::vector<std::vector<int>>& blocks,
+                                             const PatternEdges& edges, double deg) {
+  const std::vector<char> boundary = edges.boundary_vertices(size_t(T.points.rows()));
+  std::vector<char> taken(boundary.size(), 0);
+  auto joint = [&](int i, int j) { return edges.interface(i, j); };
   std::vector<StraightCorner> out;
   if (deg <= 0) return out;
   std::vector<int> blocks_at(boundary.size(), 0);
@@ -189,18 +177,18 @@ std::vector<StraightCorner> straight_corners(const ShellBlocks& T, const std::ve
   return out;
 }
 
-void joint_axes_of(ShellBlocks& T, const std::vector<std::vector<int>>& blocks, const EdgeUses& uses, const HeightField& surface,
-                   const TessellationOptions& o) {
+void joint_axes_of(ShellBlocks& T, const std::vector<std::vector<int>>& blocks, const PatternEdges& pattern,
+                   const HeightField& surface, const TessellationOptions& o) {
   const bool planar = o.planar_joints;
   const auto t0 = Clock::now();
-  // The joints: pattern edges shared by two blocks, and boundary edges supported at both ends
-  // (faces against an abutment). A free face on an open edge touches nothing: it need not be
-  // planar, and constraining it would tilt the axes of the open edge (see joint_axes.h).
+  // The joints (interfaces and faces against an abutment, pattern_edges.h). A free face on an
+  // open edge touches nothing: it need not be planar, and constraining it would tilt the axes of
+  // the open edge (see joint_axes.h).
   std::vector<std::array<int, 2>> edges;
-  for (const auto& [e, n] : uses)
-    if (n > 1 || (T.point_supported[size_t(e[0])] && T.point_supported[size_t(e[1])])) edges.push_back(e);
+  for (const auto& [e, bs] : pattern.all())
+    if (pattern.joint(e[0], e[1])) edges.push_back(e);
   if (planar) {
-    const std::vector<StraightCorner> straights = straight_corners(T, blocks, uses, o.straight_corner_deg);
+    const std::vector<StraightCorner> straights = straight_corners(T, blocks, pattern, o.straight_corner_deg);
     const JointAxesResult ja =
         joint_axes(T.points, T.normals, edges, straights, [&](double x, double y) { return surface.height(x, y); });
     T.axes = ja.axes;
@@ -227,7 +215,7 @@ void joint_axes_of(ShellBlocks& T, const std::vector<std::vector<int>>& blocks, 
   T.metrics.time_joint_axes_s = since(t0);
 }
 
-void count_blocks(TessellationMetrics& m, const std::vector<std::vector<int>>& blocks, const EdgeUses& uses,
+void count_blocks(TessellationMetrics& m, const std::vector<std::vector<int>>& blocks, const PatternEdges& pattern,
                   const Eigen::MatrixX3d& points) {
   m.blocks = int(blocks.size());
   for (const auto& f : blocks) {
@@ -239,7 +227,7 @@ void count_blocks(TessellationMetrics& m, const std::vector<std::vector<int>>& b
   for (const auto& f : blocks) {
     bool interior = true;
     for (size_t k = 0; k < f.size() && interior; ++k)
-      interior = uses.at({std::min(f[k], f[(k + 1) % f.size()]), std::max(f[k], f[(k + 1) % f.size()])}) > 1;
+      interior = pattern.interface(f[k], f[(k + 1) % f.size()]);
     if (!interior) continue;
     ++m.interior_blocks;
     m.interior_hexagons += f.size() == 6;
@@ -281,9 +269,9 @@ ShellBlocks tessellate(const Domain& domain, const HeightField& surface, const s
   const std::vector<double> score = edge_scores(q.form.vertices, me.edges, F.dir);
   // --- the staggered pattern and its blocks -------------------------------------------------
   const std::vector<std::vector<int>> blocks = block_pattern(T, me, score, F.dir, o);
-  const EdgeUses uses = edge_uses(blocks);
-  count_blocks(T.metrics, blocks, uses, T.points);
-  joint_axes_of(T, blocks, uses, surface, o);
+  const PatternEdges pattern(blocks, T.point_supported);
+  count_blocks(T.metrics, blocks, pattern, T.points);
+  joint_axes_of(T, blocks, pattern, surface, o);
   T.info = block_info(T.points, T.normals, T.axes, T.point_supported, blocks, me.on_open, F.any_open, o.thickness);
   T.open_edge_points = open_edge_points(T.point_supported, blocks, me.on_open);
   T.metrics.time_pattern_s = since(tp);
