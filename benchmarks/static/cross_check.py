@@ -3,9 +3,11 @@
 verify` (pipeline to blocks, then the rigid-block LP and the quasi-static contact model) and,
 with --bullet, `masonry run` (the same blocks in Bullet). Writes OUT/cross_check.md and .json.
 
-  benchmarks/static/cross_check.py --masonry build/masonry --out /tmp/xc [--bullet] [scene ...]
+  benchmarks/static/cross_check.py --masonry build/masonry --out /tmp/xc [--bullet [--run-only]] [scene ...]
 
-Scenes are names in scenes/ (default: the paper scenes and the Fig. 4/6/8 scenes).
+Scenes are names in scenes/ (default: the paper scenes and the Fig. 4/6/8 scenes) or paths to
+scene files (e.g. a generated generality suite). --run-only: one `masonry run` per scene, the
+static columns read from its report (run computes the same static verdicts as verify).
 """
 import argparse, json, os, subprocess, sys, time
 
@@ -24,18 +26,25 @@ def main():
     ap.add_argument("--masonry", required=True)
     ap.add_argument("--out", required=True)
     ap.add_argument("--bullet", action="store_true", help="also run Bullet (masonry run; minutes per scene)")
+    ap.add_argument("--run-only", action="store_true", help="with --bullet: no separate verify, the static columns from run's report")
     ap.add_argument("--collect", action="store_true", help="read OUT/SCENE/{verify,run}/report.json of earlier runs")
     ap.add_argument("scenes", nargs="*")
     a = ap.parse_args()
     root = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..")
     os.makedirs(a.out, exist_ok=True)
     rows = []
+    if a.run_only and not a.bullet:
+        ap.error("--run-only needs --bullet")
     for s in a.scenes or DEFAULT:
-        scene = os.path.join(root, "scenes", s + ".json")
-        vdir = os.path.join(a.out, s, "verify")
+        if s.endswith(".json") and os.path.exists(s):
+            scene, s = os.path.abspath(s), os.path.splitext(os.path.basename(s))[0]
+        else:
+            scene = os.path.join(root, "scenes", s + ".json")
+        vdir = os.path.join(a.out, s, "run" if a.run_only else "verify")
+        cmd = "run" if a.run_only else "verify"
         code, wall, err = (0 if os.path.exists(os.path.join(vdir, "report.json")) else 3, 0.0, "no report") if a.collect else \
-            run([a.masonry, "verify", scene, "--out", vdir, "-q"])
-        print(f"[cross_check] {s}: verify exit {code}, {wall:.1f} s", file=sys.stderr)
+            run([a.masonry, cmd, scene, "--out", vdir, "-q"])
+        print(f"[cross_check] {s}: {cmd} exit {code}, {wall:.1f} s", file=sys.stderr)
         row = {"scene": s, "verify_exit": code, "verify_wall_s": wall}
         if code == 0:
             r = json.load(open(os.path.join(vdir, "report.json")))
@@ -59,7 +68,7 @@ def main():
             row["error"] = err.strip().splitlines()[-1] if err.strip() else ""
         if a.bullet:
             rdir = os.path.join(a.out, s, "run")
-            code, wall, err = (0 if os.path.exists(os.path.join(rdir, "report.json")) else 3, 0.0, "no report") if a.collect else \
+            code, wall, err = (0 if os.path.exists(os.path.join(rdir, "report.json")) else 3, 0.0, "no report") if a.collect or a.run_only else \
                 run([a.masonry, "run", scene, "--out", rdir, "-q"])
             print(f"[cross_check] {s}: run exit {code}, {wall:.1f} s", file=sys.stderr)
             if code == 0:
