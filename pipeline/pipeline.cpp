@@ -304,7 +304,7 @@ GeneratedSimulation run_generated_simulation(const gen::Scene& sc, const BlocksS
   const auto& tb = g.assembly.tessellation_block;
   const auto& ga = g.assembly;
   ro.log("Bullet: " + std::to_string(ga.assembly.blocks.size()) + " dynamic blocks, " + std::to_string(ga.abutments) +
-         " abutments, " + std::to_string(ga.fixed_springers) + " fixed springers, " + std::to_string(ga.compound_blocks) +
+         " abutments (" + std::to_string(ga.mitred_abutment_ends) + " ends mitred), " + std::to_string(ga.fixed_springers) + " fixed springers, " + std::to_string(ga.compound_blocks) +
          " blocks as convex compounds, preset " + spec.settings.preset + ", friction " + fmt(spec.friction));
   if (!ro.quiet) spec.settings.progress = point_load_progress(ro.tag, spec.settings);
   try {

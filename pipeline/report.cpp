@@ -305,6 +305,7 @@ Json run_report(const FitStage& fit, const BlocksStage& b, const GeneratedStatic
                      {"dynamic_blocks", g.assembly.assembly.blocks.size()},
                      {"dynamic_volume_m3", g.dynamic_volume_m3},
                      {"abutments", g.assembly.abutments},
+                     {"mitred_abutment_ends", g.assembly.mitred_abutment_ends},
                      {"fixed_springers", g.assembly.fixed_springers},
                      {"max_concavity", g.assembly.max_concavity},
                      {"compound_blocks", g.assembly.compound_blocks},

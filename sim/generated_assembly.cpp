@@ -34,7 +34,7 @@ GeneratedAssembly assembly_from_tessellation(const gen::ShellBlocks& t, const Ge
   a.density_kg_m3 = o.density_kg_m3;
   a.friction = o.friction;
   if (!o.fix_supported) {
-    a.supports = abutments(t);
+    a.supports = abutments(t, {}, &g.mitred_abutment_ends);
     g.abutments = static_cast<int>(a.supports.size());
     a.support_ids.assign(a.supports.size(), -1);
   }

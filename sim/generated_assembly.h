@@ -30,6 +30,7 @@ struct GeneratedAssembly {
   std::vector<int> tessellation_block;
   int fixed_springers = 0;      ///< supported blocks fixed in place
   int abutments = 0;            ///< static abutments behind supported boundary faces (fix_supported off)
+  int mitred_abutment_ends = 0; ///< abutment ends mitred at sharp reflex corners of the boundary (sim::abutments)
   double max_concavity = 0.0;   ///< of the dynamic blocks (curvature of intrados/extrados)
   int compound_blocks = 0;      ///< dynamic blocks colliding as several convex pieces
   int collision_pieces = 0;     ///< convex shapes of all dynamic blocks

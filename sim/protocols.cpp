@@ -75,10 +75,17 @@ void check_overlaps(const Assembly& a) {
       if (i >= nb) continue;  // two supports
       if (((all[i].lo - all[j].hi).array() > tol).any() || ((all[j].lo - all[i].hi).array() > tol).any()) continue;
       const double d = std::max(vertex_penetration(*all[i].block, all[j]), vertex_penetration(*all[j].block, all[i]));
-      if (d > tol)
-        throw InvalidInput("block " + std::to_string(i) + " overlaps " +
-                           (j < nb ? "block " + std::to_string(j) : "support " + std::to_string(j - nb)) + " by " +
-                           std::to_string(d) + " m at the start");
+      if (d > tol) {
+        // named as the model names them (block ids of parts.json and blocks.glb; a support is an
+        // abutment or a fixed springer, i.e. a model block fixed in place)
+        auto block = [&](size_t b) { return "block " + std::to_string(a.block_id(b)); };
+        auto support = [&](size_t s) {
+          const int id = a.support_id(s);
+          return "support " + std::to_string(s) + (id >= 0 ? " (fixed block " + std::to_string(id) + ")" : "");
+        };
+        throw InvalidInput(block(i) + " overlaps " + (j < nb ? block(j) : support(j - nb)) + " by " + std::to_string(d) +
+                           " m at the start");
+      }
     }
 }
 

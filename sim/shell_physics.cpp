@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <map>
 #include <optional>
+#include <set>
 #include <utility>
 
 namespace masonry::sim {
@@ -144,7 +145,8 @@ std::vector<std::vector<gen::Block>> collision_pieces(const gen::ShellBlocks& s,
   return out;
 }
 
-std::vector<gen::Block> abutments(const gen::ShellBlocks& s, const ShellPhysicsOptions& o) {
+std::vector<gen::Block> abutments(const gen::ShellBlocks& s, const ShellPhysicsOptions& o, int* mitred_ends) {
+  int mitred = 0;
   // the extrados/intrados corner of each pattern vertex
   std::map<int, std::pair<Eigen::Vector3d, Eigen::Vector3d>> corner;  // vertex -> (top, bottom)
   std::map<int, int> vertex_blocks;                                    // vertex -> blocks with that corner
@@ -163,6 +165,21 @@ std::vector<gen::Block> abutments(const gen::ShellBlocks& s, const ShellPhysicsO
   const double trim = o.abutment_end_trim;
   std::vector<gen::Block> out;
   const gen::PatternEdges pattern = gen::pattern_edges(s);
+  // The boundary of the pattern, oriented as in its blocks (the shell on the left): the next
+  // and previous boundary vertex of each (none where the boundary touches itself at a vertex).
+  std::map<int, int> next_v, prev_v;
+  std::set<int> pinched;
+  for (const auto& [e, bs] : pattern.all()) {
+    if (bs.size() != 1) continue;
+    const auto& f = s.info[size_t(bs[0])].polygon;
+    int u = e[0], v = e[1];
+    for (size_t k = 0; k < f.size(); ++k)
+      if (f[k] == e[1] && f[(k + 1) % f.size()] == e[0]) std::swap(u, v);
+    if (!next_v.emplace(u, v).second) pinched.insert(u);
+    if (!prev_v.emplace(v, u).second) pinched.insert(v);
+  }
+  auto plan = [&](int v) { return Eigen::Vector2d(s.points(v, 0), s.points(v, 1)); };
+  auto right = [](const Eigen::Vector2d& d) { return Eigen::Vector2d(d.y(), -d.x()); };
   for (const auto& [e, bs] : pattern.all()) {
     if (pattern.role(e[0], e[1]) != gen::EdgeRole::Abutment) continue;  // pattern_edges.h
     // orient (a, b) as in the block (counter-clockwise), outward = right of a -> b
@@ -172,7 +189,33 @@ std::vector<gen::Block> abutments(const gen::ShellBlocks& s, const ShellPhysicsO
       if (f[k] == e[1] && f[(k + 1) % f.size()] == e[0]) std::swap(a, bq);
     const Eigen::Vector2d dir = (s.points.row(bq).head<2>() - s.points.row(a).head<2>()).normalized();
     const Eigen::Vector3d out_dir(dir.y(), -dir.x(), 0.0);
-    const double w = o.abutment_depth * s.thickness;
+    double w = o.abutment_depth * s.thickness;
+    // Mitre at a sharp reflex corner of the boundary: where the boundary turns right by more
+    // than 90° at an end (a notch, a small hole), the face's end pushed straight outward would
+    // reach into the block across the corner; there the outer end follows the bisector of the
+    // exterior wedge instead, which the neighbouring face's abutment mirrors. Returns how far
+    // (per unit depth) the outer end moves along the face towards its other end.
+    auto mitre = [&](int end, const Eigen::Vector2d& along_in, bool at_start) {
+      if (pinched.count(end)) return 0.0;
+      const auto& nb = at_start ? prev_v : next_v;
+      const auto it = nb.find(end);
+      if (it == nb.end()) return 0.0;
+      // the other boundary edge at `end`, in boundary order
+      const Eigen::Vector2d other = at_start ? (plan(end) - plan(it->second)) : (plan(it->second) - plan(end));
+      if (!(other.norm() > 0)) return 0.0;
+      const Eigen::Vector2d d0 = at_start ? other.normalized() : dir, d1 = at_start ? dir : other.normalized();
+      const double turn = d0.x() * d1.y() - d0.y() * d1.x(), cosine = d0.dot(d1);
+      if (!(turn < 0 && cosine < 0)) return 0.0;  // not a right turn of more than 90°
+      const Eigen::Vector2d n = right(dir), n_other = right(other.normalized());
+      const Eigen::Vector2d m = n + n_other;
+      if (m.norm() < 1e-12) return 1e12;  // a slit: no room at all
+      const Eigen::Vector2d mh = m.normalized();
+      ++mitred;
+      return mh.dot(along_in) / mh.dot(n);
+    };
+    const double pull_a = mitre(a, dir, true), pull_b = mitre(bq, -dir, false);  // towards the other end
+    const double length = (s.points.row(bq).head<2>() - s.points.row(a).head<2>()).norm() * (1.0 - 2 * trim);
+    if (pull_a + pull_b > 0 && w * (pull_a + pull_b) > 0.9 * length) w = 0.9 * length / (pull_a + pull_b);
     gen::Block ab;
     ab.vertices.resize(8, 3);
     const Eigen::Vector3d ba = bot(a), bb = bot(bq), ta = top(a), tb = top(bq);
@@ -181,12 +224,22 @@ std::vector<gen::Block> abutments(const gen::ShellBlocks& s, const ShellPhysicsO
     const double trim_a = vertex_blocks.at(a) > 1 ? trim : 0.0, trim_b = vertex_blocks.at(bq) > 1 ? trim : 0.0;
     ab.vertices.row(0) = (ba + trim_a * (bb - ba)).transpose(), ab.vertices.row(1) = (bb + trim_b * (ba - bb)).transpose();
     ab.vertices.row(2) = (tb + trim_b * (ta - tb)).transpose(), ab.vertices.row(3) = (ta + trim_a * (tb - ta)).transpose();
-    for (int i = 0; i < 4; ++i) ab.vertices.row(4 + i) = ab.vertices.row(i) + w * out_dir.transpose();
-    ab.faces = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+    const Eigen::Vector3d along(dir.x(), dir.y(), 0.0);
+    for (int i = 0; i < 4; ++i) {
+      const double pull = (i == 0 || i == 3) ? pull_a : -pull_b;  // rows 0, 3 at a; 1, 2 at b
+      ab.vertices.row(4 + i) = ab.vertices.row(i) + w * (out_dir + pull * along).transpose();
+    }
+    // the end faces stay parallelograms (planar); with a mitre the outer, bottom and top faces
+    // join edges moved by different offsets, so they are split into planar triangles
+    if (pull_a == 0.0 && pull_b == 0.0)
+      ab.faces = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+    else
+      ab.faces = {{0, 3, 2, 1}, {4, 5, 6}, {4, 6, 7}, {0, 1, 5}, {0, 5, 4}, {1, 2, 6, 5}, {2, 3, 7}, {2, 7, 6}, {3, 0, 4, 7}};
     if (gen::mass_properties(ab).volume < 0)
       for (auto& face : ab.faces) std::reverse(face.begin(), face.end());
     out.push_back(std::move(ab));
   }
+  if (mitred_ends) *mitred_ends = mitred;
   return out;
 }
 

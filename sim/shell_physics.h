@@ -36,8 +36,12 @@ struct ShellPhysicsOptions {
 std::vector<std::vector<gen::Block>> collision_pieces(const gen::ShellBlocks& s, const ShellPhysicsOptions& o = {});
 
 /// Static abutments: each supported boundary side face (a pattern edge of one block with both
-/// ends supported) pushed outward in plan by abutment_depth x t, in ascending edge order.
-std::vector<gen::Block> abutments(const gen::ShellBlocks& s, const ShellPhysicsOptions& o = {});
+/// ends supported) pushed outward in plan by abutment_depth x t, in ascending edge order. At an
+/// end where the boundary turns right by more than 90° (a sharp reflex corner: a notch, a hole
+/// of few pattern edges) the outer end follows the bisector of the exterior wedge (a mitre), so
+/// the abutment stays out of the block across the corner; the depth shrinks where the mitres of
+/// both ends would leave less than a tenth of the face. `mitred_ends`: how many ends were mitred.
+std::vector<gen::Block> abutments(const gen::ShellBlocks& s, const ShellPhysicsOptions& o = {}, int* mitred_ends = nullptr);
 
 /// Slab under the intrados of block `b`, `depth` deep along −z (formwork, struck downward).
 gen::Block formwork_slab(const gen::ShellBlocks& s, int b, double depth);

@@ -296,6 +296,99 @@ TEST(ShellPhysics, AbutmentsSitBehindEverySupportedBoundaryFace) {
     for (Eigen::Index v = 0; v < a.vertices.rows(); ++v) EXPECT_GT(std::abs(a.vertices(v, 1)), 1.0 - 0.05);
 }
 
+// A notch with a sharp reflex corner: two flat blocks around a 39° wedge cut into the shell at
+// vertex R, both notch faces supported. A face's abutment pushed straight outward (the plain
+// extrusion, built here as the control) reaches across the wedge into the other block; the
+// mitred abutments stay out of both blocks — checked by sampling each abutment's hull against
+// the blocks' plan polygons (flat blocks: vertical prisms), an oracle that knows nothing of
+// mitres — and still carry the supported faces.
+TEST(ShellPhysics, AbutmentsAtASharpReflexCornerStayOutOfTheBlockAcross) {
+  gen::ShellBlocks s;
+  const double t = 0.3;
+  s.thickness = t;
+  // R, P, Q: the notch (R its tip, P and Q on the right edge); U, V, W, X, Y: the rest
+  const std::vector<Eigen::Vector2d> plan = {{0, 0}, {1, 0.35}, {1, -0.35}, {1, 1}, {-1, 1}, {-1, 0}, {-1, -1}, {1, -1}};
+  enum { R, P, Q, U, V, W, X, Y };
+  s.points.resize(8, 3);
+  for (int i = 0; i < 8; ++i) s.points.row(i) << plan[size_t(i)].x(), plan[size_t(i)].y(), 0.0;
+  s.normals = Eigen::MatrixX3d::Zero(8, 3);
+  s.normals.col(2).setOnes();
+  s.axes = s.normals;
+  s.point_supported = {1, 1, 1, 0, 0, 0, 0, 0};
+  const std::vector<std::vector<int>> polys = {{R, P, U, V, W}, {Q, R, W, X, Y}};  // counter-clockwise
+  for (size_t b = 0; b < polys.size(); ++b) {
+    gen::BlockInfo inf;
+    inf.id = int(b);
+    inf.polygon = polys[b];
+    s.info.push_back(inf);
+    const int k = int(polys[b].size());
+    gen::ShellBlockLayout lay;
+    lay.corners = k;
+    s.layout.push_back(lay);
+    gen::Block blk;
+    blk.vertices.resize(2 * k, 3);
+    for (int i = 0; i < k; ++i) {
+      blk.vertices.row(i) = s.points.row(polys[b][size_t(i)]) + Eigen::RowVector3d(0, 0, 0.5 * t);
+      blk.vertices.row(k + i) = s.points.row(polys[b][size_t(i)]) - Eigen::RowVector3d(0, 0, 0.5 * t);
+    }
+    s.solids.push_back(blk);
+  }
+  // sampled points of a convex hull (its vertices' random convex combinations, pulled 1e-3
+  // towards the centre) strictly inside a block: in its plan polygon and within ± t/2
+  std::mt19937 rng(3);
+  auto hits = [&](const Eigen::MatrixX3d& hull) {
+    const Eigen::RowVector3d c = hull.colwise().mean();
+    int n = 0;
+    for (int sample = 0; sample < 4000; ++sample) {
+      Eigen::VectorXd wgt(hull.rows());
+      for (Eigen::Index i = 0; i < wgt.size(); ++i) wgt[i] = -std::log(std::uniform_real_distribution<double>(1e-12, 1.0)(rng));
+      wgt /= wgt.sum();
+      const Eigen::RowVector3d x = c + (1 - 1e-3) * (wgt.transpose() * hull - c);
+      if (std::abs(x.z()) >= 0.5 * t) continue;
+      for (const auto& poly : polys) {
+        bool inside = true;
+        for (size_t i = 0; i < poly.size() && inside; ++i) {
+          const Eigen::Vector2d a = plan[size_t(poly[i])], b = plan[size_t(poly[(i + 1) % poly.size()])];
+          inside = (b - a).x() * (x.y() - a.y()) - (b - a).y() * (x.x() - a.x()) > 1e-9;
+        }
+        n += inside;
+      }
+    }
+    return n;
+  };
+  // control: the notch faces extruded straight outward by t reach into the block across
+  int control = 0;
+  for (const auto& [a, b] : {std::pair<int, int>{R, P}, {Q, R}}) {
+    const Eigen::Vector2d d = (plan[size_t(b)] - plan[size_t(a)]).normalized(), n(d.y(), -d.x());
+    Eigen::MatrixX3d hull(8, 3);
+    int r = 0;
+    for (int end : {a, b})
+      for (double z : {-0.5 * t, 0.5 * t})
+        for (double depth : {0.0, t}) hull.row(r++) << plan[size_t(end)].x() + depth * n.x(), plan[size_t(end)].y() + depth * n.y(), z;
+    control += hits(hull);
+  }
+  EXPECT_GT(control, 100) << "the plain extrusion overlaps the block across the notch";
+  int mitred = 0;
+  const auto ab = sim::abutments(s, {}, &mitred);
+  ASSERT_EQ(ab.size(), 2u);
+  EXPECT_EQ(mitred, 2) << "both faces' ends at R";
+  for (const auto& a : ab) {
+    EXPECT_EQ(hits(a.vertices), 0);
+    EXPECT_GT(gen::mass_properties(a).volume, 0.0);
+    // still the face's support: the corners at P or Q (not shared) sit on the block's corners
+    int on_corner = 0;
+    for (Eigen::Index v = 0; v < a.vertices.rows(); ++v)
+      for (int c : {P, Q})
+        on_corner += std::abs(a.vertices(v, 0) - plan[size_t(c)].x()) < 1e-12 && std::abs(a.vertices(v, 1) - plan[size_t(c)].y()) < 1e-12;
+    EXPECT_EQ(on_corner, 2) << "extrados and intrados corner of the face's free end";
+    // every face planar
+    for (const auto& f : a.faces) {
+      const Eigen::Vector3d nrm = gen::newell_normal(a.vertices, f).normalized();
+      for (int v : f) EXPECT_NEAR(nrm.dot((a.vertices.row(v) - a.vertices.row(f[0])).transpose()), 0.0, 1e-12);
+    }
+  }
+}
+
 TEST(ShellPhysics, FormworkSlabHangsUnderTheIntrados) {
   const auto& t = barrel();
   const double depth = 0.1;
