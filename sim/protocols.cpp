@@ -119,12 +119,22 @@ struct Scene {
     g = -s.world.gravity.z();
     friction = a.friction;
     lowest_support = INFINITY;
-    for (const auto& b : a.supports) {
-      world.add_block(scaled(b), BodyKind::Static, a.density_kg_m3, a.friction);
-      lowest_support = std::min(lowest_support, scale * b.vertices.col(2).minCoeff());
+    // a static or kinematic body that Bullet cannot take is named as the model names it
+    auto add = [&](const gen::Block& b, BodyKind kind, const std::string& what) {
+      try {
+        return world.add_block(scaled(b), kind, a.density_kg_m3, a.friction);
+      } catch (const InvalidInput& e) {
+        throw InvalidInput(what + ": " + e.what() + " (" + std::to_string(gen::mass_properties(b).volume) + " m^3)");
+      }
+    };
+    for (size_t k = 0; k < a.supports.size(); ++k) {
+      const int id = a.support_id(k);
+      add(a.supports[k], BodyKind::Static,
+          "support " + std::to_string(k) + (id >= 0 ? " (fixed block " + std::to_string(id) + ")" : " (an abutment)"));
+      lowest_support = std::min(lowest_support, scale * a.supports[k].vertices.col(2).minCoeff());
     }
     for (size_t f = 0; f < a.formwork.size(); ++f) {
-      formwork.push_back(world.add_block(scaled(a.formwork[f]), BodyKind::Kinematic, a.density_kg_m3, a.friction));
+      formwork.push_back(add(a.formwork[f], BodyKind::Kinematic, "the formwork under block " + std::to_string(a.block_id(f))));
       formwork_dir.push_back(f < a.formwork_directions.size() ? a.formwork_directions[f] : Eigen::Vector3d(0, 0, -1));
     }
     for (size_t b = 0; b < a.blocks.size(); ++b) {
@@ -136,7 +146,7 @@ struct Scene {
       if (const double c = gen::concavity(a.blocks[b]); !has_pieces && !(c <= s.convex_tolerance))
         throw InvalidInput("block " + std::to_string(b) + " is not convex: concavity " + std::to_string(c) +
                                     " of its size, above simulation.convex_tolerance = " + std::to_string(s.convex_tolerance) +
-                                    " (compound shapes not supported)");
+                                    " and no convex pieces stand in for it");
       std::vector<gen::Block> pieces;
       if (has_pieces)
         for (const auto& piece : a.block_pieces[b]) pieces.push_back(scaled(piece));

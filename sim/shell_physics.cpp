@@ -260,8 +260,11 @@ gen::Block formwork_slab(const gen::ShellBlocks& s, int b, double depth) {
     const int j = (i + 1) % k;
     f.faces.push_back({i, k + i, k + j, j});
   }
+  // reversed about each face's first vertex: the same fan triangles turned over, so the volume
+  // changes sign exactly (the top face, the intrados corners, need not be planar; reversing the
+  // whole list fans from another vertex, and a folded intrados kept a negative volume)
   if (gen::mass_properties(f).volume < 0)
-    for (auto& face : f.faces) std::reverse(face.begin(), face.end());
+    for (auto& face : f.faces) std::reverse(face.begin() + 1, face.end());
   return f;
 }
 
