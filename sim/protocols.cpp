@@ -39,6 +39,12 @@ Solid solid(const gen::Block& b) {
   return s;
 }
 
+// Support k as the model names it: a fixed springer is a model block fixed in place.
+std::string support_name(const Assembly& a, size_t k) {
+  const int id = a.support_id(k);
+  return "support " + std::to_string(k) + (id >= 0 ? " (fixed block " + std::to_string(id) + ")" : "");
+}
+
 // Depth by which convex block `a` has a vertex inside convex block `b` (max over vertices of
 // the min distance to b's face planes; <= 0 when no vertex of a is inside b).
 double vertex_penetration(const gen::Block& a, const Solid& b) {
@@ -79,12 +85,8 @@ void check_overlaps(const Assembly& a) {
         // named as the model names them (block ids of parts.json and blocks.glb; a support is an
         // abutment or a fixed springer, i.e. a model block fixed in place)
         auto block = [&](size_t b) { return "block " + std::to_string(a.block_id(b)); };
-        auto support = [&](size_t s) {
-          const int id = a.support_id(s);
-          return "support " + std::to_string(s) + (id >= 0 ? " (fixed block " + std::to_string(id) + ")" : "");
-        };
-        throw InvalidInput(block(i) + " overlaps " + (j < nb ? block(j) : support(j - nb)) + " by " + std::to_string(d) +
-                           " m at the start");
+        throw InvalidInput(block(i) + " overlaps " + (j < nb ? block(j) : support_name(a, j - nb)) + " by " +
+                           std::to_string(d) + " m at the start");
       }
     }
 }
@@ -128,9 +130,7 @@ struct Scene {
       }
     };
     for (size_t k = 0; k < a.supports.size(); ++k) {
-      const int id = a.support_id(k);
-      add(a.supports[k], BodyKind::Static,
-          "support " + std::to_string(k) + (id >= 0 ? " (fixed block " + std::to_string(id) + ")" : " (an abutment)"));
+      add(a.supports[k], BodyKind::Static, support_name(a, k));
       lowest_support = std::min(lowest_support, scale * a.supports[k].vertices.col(2).minCoeff());
     }
     for (size_t f = 0; f < a.formwork.size(); ++f) {
