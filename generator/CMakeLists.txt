@@ -3,7 +3,7 @@
 # core links Eigen only: sim/ and verify/ link it without CGAL, CHOLMOD or assimp.
 # CGAL-heavy code sits in the few *_cgal.cpp translation units (each ~50 s to compile).
 set(MASONRY_CGAL_SOURCES form/domain_mesh_cgal.cpp form/curvature_cgal.cpp form/remesh_cgal.cpp
-                         blocks/solid_check_cgal.cpp tna/hausdorff_cgal.cpp)
+                         blocks/solid_check_cgal.cpp tna/hausdorff_cgal.cpp tna/polygon_cdt_cgal.cpp)
 # CGAL headers trip GCC 12's -Wmaybe-uninitialized at -O2 with sanitizers (Epic_converter.h:141,
 # a default-constructed Line_2 returned in a pair); not our code.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
@@ -21,7 +21,8 @@ target_include_directories(masonry_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(masonry_core PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json PRIVATE stb)
 
 add_library(masonry_tna tna/form_diagram.cpp tna/form_diagram_json.cpp tna/reciprocal.cpp tna/loads.cpp
-                        tna/vertical.cpp tna/best_fit.cpp tna/equilibrium_fit.cpp tna/metrics.cpp tna/hausdorff_cgal.cpp)
+                        tna/vertical.cpp tna/best_fit.cpp tna/equilibrium_fit.cpp tna/metrics.cpp tna/hausdorff_cgal.cpp
+                        tna/polygon_cdt_cgal.cpp)
 add_library(masonry::tna ALIAS masonry_tna)
 target_link_libraries(masonry_tna PUBLIC masonry::core PRIVATE SuiteSparse::CHOLMOD CGAL::CGAL)
 

@@ -28,9 +28,15 @@ void adjacency(const ShellOffset& shell, const std::vector<char>& point_supporte
       nbr[size_t(bs[1])][bs[0]] += area;
     }
   }
-  for (int b = 0; b < nb; ++b)  // point supports (pillars) inside the domain
+  // Point supports: a supported vertex inside the domain (a pillar), or on the boundary with no
+  // supported boundary edge at it (a corner or a point of an open edge resting on a pier). The end
+  // vertex of a supported boundary segment is neither: the blocks there rest on the segment's edges.
+  std::vector<char> on_support_edge(size_t(shell.points.rows()), 0);
+  for (const auto& [e, bs] : pattern.all())
+    if (pattern.role(e[0], e[1]) == EdgeRole::Abutment) on_support_edge[size_t(e[0])] = on_support_edge[size_t(e[1])] = 1;
+  for (int b = 0; b < nb; ++b)
     for (int v : blocks[size_t(b)])
-      if (point_supported[size_t(v)] && !on_boundary[size_t(v)]) info[size_t(b)].supported = true;
+      if (point_supported[size_t(v)] && (!on_boundary[size_t(v)] || !on_support_edge[size_t(v)])) info[size_t(b)].supported = true;
   for (int b = 0; b < nb; ++b)
     for (const auto& [o, a] : nbr[size_t(b)]) info[size_t(b)].neighbours.push_back(o), info[size_t(b)].interface_area.push_back(a);
 }

@@ -11,7 +11,8 @@ namespace masonry::gen {
 /// BlockInfo of each block polygon of `blocks` (ids into `points`): id, polygon, neighbours
 /// (ascending) with their interface areas (the shared side quad between S ± thickness/2 along
 /// the joint `axes` (ShellOffset), as two triangles), `supported` (an edge with both ends in
-/// `point_supported`, or a supported vertex off the pattern's boundary: a pillar) and
+/// `point_supported`, or a supported vertex that is off the pattern's boundary — a pillar — or on
+/// it with no supported boundary edge there — a corner or open edge resting on a pier) and
 /// `course` (breadth-first layer from the blocks touching `on_open` vertices when `any_open`,
 /// else from the blocks touching a supported vertex; unreachable blocks get 0). Mass,
 /// concavity and convexity are left for the solids.

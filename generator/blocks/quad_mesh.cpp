@@ -20,7 +20,25 @@ EdgeCount count_edges(const std::vector<std::vector<int>>& faces) {
   return cnt;
 }
 
-// Faces renumbered by the union-find roots, repeated vertices dropped, degenerate faces removed.
+// A loop without consecutive repeats into loops without any repeat: split at a vertex met twice
+// (a collapsed edge two corners apart turns a quad [a, b, c, d] with c → a into [a, b, a, d]),
+// keeping the pieces of three or more corners; a piece of two is a spike (there and back along
+// one edge, zero area) and goes.
+void split_at_repeats(std::vector<int> g, std::vector<std::vector<int>>& out) {
+  for (size_t i = 0; i < g.size(); ++i)
+    for (size_t j = i + 1; j < g.size(); ++j)
+      if (g[i] == g[j]) {
+        std::vector<int> a(g.begin() + long(i), g.begin() + long(j)), b(g.begin() + long(j), g.end());
+        b.insert(b.end(), g.begin(), g.begin() + long(i));
+        split_at_repeats(std::move(a), out);
+        split_at_repeats(std::move(b), out);
+        return;
+      }
+  if (g.size() >= 3) out.push_back(std::move(g));
+}
+
+// Faces renumbered by the union-find roots, repeated vertices dropped, degenerate faces (fewer
+// than three corners) and spikes removed.
 std::vector<std::vector<int>> relabel_faces(const std::vector<std::vector<int>>& faces, UnionFind& uf) {
   std::vector<std::vector<int>> nf;
   for (auto f : faces) {
@@ -30,7 +48,7 @@ std::vector<std::vector<int>> relabel_faces(const std::vector<std::vector<int>>&
       if (g.empty() || g.back() != r) g.push_back(r);
     }
     while (g.size() > 1 && g.front() == g.back()) g.pop_back();
-    if (g.size() >= 3) nf.push_back(g);
+    split_at_repeats(std::move(g), nf);
   }
   return nf;
 }

@@ -19,7 +19,8 @@ namespace masonry::gen {
 /// supported, one survives unmoved: a if it is on the boundary or supported, else b (so a
 /// boundary vertex a absorbs a supported b). Otherwise a moves to the midpoint of a and b,
 /// lifted back onto `surface`, and absorbs b. Faces left with fewer than three vertices are
-/// dropped; vertex ids are kept (absorbed vertices become unused). Returns the number of edges
+/// dropped, a face left meeting a vertex twice is split there into loops that do not (two-corner
+/// spikes dropped); vertex ids are kept (absorbed vertices become unused). Returns the number of edges
 /// collapsed.
 int collapse_short_edges(Eigen::MatrixX3d& points, std::vector<std::vector<int>>& faces,
                          const std::vector<char>& supported, double min_length, const HeightField& surface);

@@ -1,6 +1,9 @@
 #include "generator/tna/metrics.h"
 
+#include "generator/tna/polygon_cdt.h"
+
 #include <cmath>
+#include <vector>
 
 namespace masonry::gen {
 
@@ -32,8 +35,17 @@ Eigen::MatrixX3i triangulate_faces(const FormDiagram& form, const Eigen::MatrixX
     const Eigen::Vector2d u = V.row(b) - V.row(a), v = V.row(c) - V.row(a);
     return u.x() * v.y() - u.y() * v.x();
   };
+  // make_mesh_field calls a triangle of area at most 1e-14 × S's plan extent degenerate; twice
+  // that here (`tiny` is a doubled area)
+  double area_scale = 0.0;
+  if (V.rows() > 0) {
+    const Eigen::Vector2d ext = V.colwise().maxCoeff() - V.colwise().minCoeff();
+    area_scale = ext.x() * ext.y();
+  }
+  const double tiny = 4e-14 * area_scale;
   for (size_t f = 0; f < form.faces.size(); ++f) {
     if (!form.face_loaded[f]) continue;
+    const size_t first = tris.size();
     std::vector<int> poly = form.faces[f];
     // ear clipping (faces are counter-clockwise simple polygons), best-shaped ear first, so
     // that collinear vertices (pinned straight supports) never become the tip of a sliver
@@ -64,11 +76,25 @@ Eigen::MatrixX3i triangulate_faces(const FormDiagram& form, const Eigen::MatrixX
         }
         if (empty) best_q = q, best = i;
       }
-      if (best == k) break;  // numerically degenerate: fan the rest
+      if (best == k) break;  // no well-shaped ear left: fan the rest
       tris.emplace_back(poly[(best + k - 1) % k], poly[best], poly[(best + 1) % k]);
       poly.erase(poly.begin() + static_cast<long>(best));
     }
     for (size_t i = 1; i + 1 < poly.size(); ++i) tris.emplace_back(poly[0], poly[i], poly[i + 1]);
+    // Greedy ears can end on a reflex rest whose fan folds, e.g. where the fit brought a side of
+    // a face onto a hole's corner: then the face's constrained Delaunay triangulation (never
+    // folded; polygon_cdt.h), without the zero-area triangle such a touching corner leaves.
+    bool bad = false;
+    for (size_t t = first; t < tris.size(); ++t) bad = bad || !(cross(tris[t][0], tris[t][1], tris[t][2]) > tiny);
+    if (!bad) continue;
+    std::vector<Eigen::Vector3i> cdt;
+    if (!triangulate_polygon_cdt(V, form.faces[f], cdt)) continue;  // not a simple polygon: as it was
+    std::erase_if(cdt, [&](const Eigen::Vector3i& t) {
+      const double a = cross(t[0], t[1], t[2]);
+      return a >= 0 && a <= tiny;
+    });
+    tris.resize(first);
+    tris.insert(tris.end(), cdt.begin(), cdt.end());
   }
   Eigen::MatrixX3i T(static_cast<Eigen::Index>(tris.size()), 3);
   for (size_t i = 0; i < tris.size(); ++i) T.row(static_cast<Eigen::Index>(i)) = tris[i].transpose();

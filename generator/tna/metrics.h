@@ -14,8 +14,10 @@ double max_relative_residual(const Eigen::MatrixX2d& V, const Eigen::VectorXd& z
                              const Eigen::VectorXd& w, const Eigen::VectorXd& loads,
                              const TnaTopology& topo);
 
-/// Triangulation of the loaded faces of Γ lifted to z (fan from the face's first vertex for
-/// convex faces, ear clipping otherwise). #T x 3.
+/// Triangulation of the loaded faces of Γ at plan positions V: ear clipping, best-shaped ear
+/// first, the rest fanned when no ear is well shaped; a face whose ears fold or degenerate gets
+/// its constrained Delaunay triangulation instead (polygon_cdt.h; never folded), without the
+/// zero-area triangles a corner lying on another side leaves. #T x 3, counter-clockwise.
 Eigen::MatrixX3i triangulate_faces(const FormDiagram& form, const Eigen::MatrixX2d& V);
 
 /// The thrust surface S (plan positions V, heights z, Γ's loaded faces triangulated) as a

@@ -223,6 +223,43 @@ TEST(Metrics, TriangulationCoversEveryLoadedFaceExactly) {
   EXPECT_GT(samples, 1000);
 }
 
+TEST(Metrics, TriangulationOfAFaceTouchingAHoleCornerNeitherFoldsNorDegenerates) {
+  // A real face of a fitted hall (8 m x 6 m, every boundary supported, two 0.3 m square pillar
+  // holes): it wraps around three sides of a hole, and the fit brought its side between the 4th
+  // and 5th corners within 7e-17 m² of the hole corner (-1.579, -0.15), its 8th corner. Greedy
+  // ears ended on a reflex quad and fanned it (a folded triangle: "the fitted surface is not a
+  // height field"); the constrained Delaunay triangulation does not fold, and the zero-area
+  // triangle at the touching corner is left out.
+  FormDiagram f;
+  const std::vector<Eigen::Vector2d> pts = {
+      {-1.7817082097092833, -0.663361390828141}, {-1.6910994694606152, -0.5869124559521477},
+      {-1.6521556525386385, -0.5470294521413542}, {-1.6076288215912862, -0.44949918104540165},
+      {-1.5692789991891556, -0.043328049329948354}, {-1.5734636985072654, -0.019292620257971477},
+      {-1.57935074, -0.014640520491285315}, {-1.57935074, -0.15}, {-1.87935074, -0.15}, {-1.87935074, 0.15},
+      {-1.7076527439526192, 0.15}, {-1.7703046546192884, 0.19951040525099117}, {-1.8123112297130535, 0.22205488781019989},
+      {-2.2344537283245023, 0.30725563895429436}, {-2.352336293928005, 0.2566659782575508},
+      {-2.567286577404623, 0.07030185152035147}, {-2.3021916236775137, -0.8414543629477631}};
+  f.vertices.resize(Eigen::Index(pts.size()), 2);
+  std::vector<int> loop;
+  for (size_t i = 0; i < pts.size(); ++i) f.vertices.row(Eigen::Index(i)) = pts[i].transpose(), loop.push_back(int(i));
+  f.faces = {loop};
+  f.face_loaded = {1};
+  const Eigen::MatrixX3i T = triangulate_faces(f, f.vertices);
+  EXPECT_GE(T.rows(), 14);
+  EXPECT_LE(T.rows(), 15);
+  const Eigen::Vector2d ext = f.vertices.colwise().maxCoeff() - f.vertices.colwise().minCoeff();
+  double total = 0;
+  for (Eigen::Index t = 0; t < T.rows(); ++t) {
+    const double a = shoelace(f.vertices, {T(t, 0), T(t, 1), T(t, 2)});
+    EXPECT_GT(a, 1e-13 * ext.x() * ext.y()) << "triangle " << t;
+    total += a;
+  }
+  EXPECT_NEAR(total, shoelace(f.vertices, loop), 1e-15);
+  Eigen::MatrixX3d P = Eigen::MatrixX3d::Zero(f.vertices.rows(), 3);
+  P.leftCols<2>() = f.vertices;
+  EXPECT_NO_THROW(make_mesh_field(P, T));
+}
+
 TEST(Metrics, TriangulationOfAGridHasTwoTrianglesPerCell) {
   FormDiagram f = grid(4, 3, 0.25);
   const Eigen::MatrixX3i T = triangulate_faces(f, f.vertices);

@@ -166,6 +166,21 @@ TEST(QuadMesh, ShortEdgesCollapseToMidpointsOrToTheSupportedEnd) {
   EXPECT_EQ(faces, grid);
 }
 
+TEST(QuadMesh, ACollapseThatMeetsAFaceTwiceSplitsItAndDropsTheSpike) {
+  // Vertex 3 lies 0.05 from the supported tip 0 and goes into it. Face [0, 1, 2, 3, 4] then
+  // meets 0 twice: it becomes the triangle [0, 1, 2] and the spike 0 → 4 → 0 (zero area) goes, as
+  // does the triangle [3, 0, 5] (two corners left). Before, [0, 1, 2, 0, 4] stayed a "block" whose
+  // solid was self-intersecting (the tips of a six-armed star).
+  auto S = make_expression_field("0");
+  Eigen::MatrixX3d P = plan_points({{0, 0}, {1, 1}, {0.5, 2}, {0.05, 0}, {-1, 1}, {0, -1}}, 0.0);
+  std::vector<std::vector<int>> faces = {{0, 1, 2, 3, 4}, {3, 0, 5}};
+  std::vector<char> sup(6, 0);
+  sup[0] = 1;
+  EXPECT_EQ(collapse_short_edges(P, faces, sup, 0.15, *S), 1);
+  EXPECT_EQ(faces, (std::vector<std::vector<int>>{{0, 1, 2}}));
+  EXPECT_EQ(P(0, 0), 0.0);
+}
+
 TEST(QuadMesh, NormalsAreUpwardAndAreaWeighted) {
   // Unit square in the plane z = x tan 30°, listed clockwise: normals turned upward.
   const double t = std::tan(M_PI / 6);
@@ -336,6 +351,30 @@ TEST(BlockInfo, StripHasCoursesFromTheOpenEdgeAndThicknessWideInterfaces) {
   const std::vector<BlockInfo> closed = block_info(P, N, N, sup, blocks, open, false, t);
   for (int b = 0; b < 4; ++b) EXPECT_EQ(closed[size_t(b)].course, 3 - b);
   EXPECT_EQ(open_edge_points(sup, blocks, open), (std::vector<std::vector<int>>{{0, 1}}));
+}
+
+TEST(BlockInfo, ACornerPointSupportHoldsItsBlockButTheEndOfASupportedEdgeDoesNot) {
+  // A 3 x 3 grid of unit quads (16 points, id = 4 j + i; block 3 j + i). Point supports at the
+  // corners (0, 0) and (3, 0): the blocks there rest on piers. A supported edge (1, 3)-(2, 3) on
+  // the top side: block 7 above it rests on it; blocks 6 and 8 only touch the edge's ends.
+  Eigen::MatrixX3d P;
+  const std::vector<std::vector<int>> blocks = grid_quads(3, 3, P);
+  Eigen::MatrixX3d N = Eigen::MatrixX3d::Zero(16, 3);
+  N.col(2).setOnes();
+  std::vector<char> open(16, 0), sup(16, 0);
+  sup[0] = sup[3] = 1;    // corner points
+  sup[13] = sup[14] = 1;  // edge (1, 3)-(2, 3) of block 7
+  const auto supported_blocks = [&] {
+    const std::vector<BlockInfo> info = block_info(P, N, N, sup, blocks, open, false, 0.05);
+    std::vector<int> out;
+    for (int b = 0; b < int(info.size()); ++b)
+      if (info[size_t(b)].supported) out.push_back(b);
+    return out;
+  };
+  EXPECT_EQ(supported_blocks(), (std::vector<int>{0, 2, 7}));
+  // A single supported point (2, 3) on the open top side is a pier under both blocks at it.
+  sup[13] = 0;
+  EXPECT_EQ(supported_blocks(), (std::vector<int>{0, 2, 7, 8}));
 }
 
 TEST(Solids, PrismsHaveBaseAreaTimesThicknessAlongTheNormal) {
