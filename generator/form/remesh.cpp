@@ -214,6 +214,7 @@ RemeshResult remesh_field_aligned(const DomainMesh& mesh, const CrossField& fiel
     t_arr += seconds(tb, tc);
     if (!g.ok) {
       failure = g.failure;
+      if (std::getenv("MASONRY_DEBUG_REMESH")) std::fprintf(stderr, "remesh attempt %d: d %.5f failed: %s\n", attempt, d, failure.c_str());
       d *= o.failure_shrink;
       continue;
     }

@@ -13,7 +13,8 @@ constexpr int kMaxWalkSteps = 64;            // point location: walk before the 
 constexpr double kMaxLengthPerDiag = 200.0;  // a half streamline is at most this × mesh diagonal
 constexpr int kBoundaryBisections = 30;      // locating the boundary crossing of the last step
 constexpr double kSideOffset = 1e-6;         // × d: seeds just off a curve, on either side
-constexpr int kNoLine = -1000000;            // line id of no streamline (a seed checks all samples)
+constexpr int kNoLine = -1000000;
+constexpr double kSmallHoleSpacings = 2.0;  // a hole whose bounding box diagonal is below this × d is seeded            // line id of no streamline (a seed checks all samples)
 
 std::int64_t ekey(int a, int b) { return (std::int64_t(a) << 32) | std::uint32_t(b); }
 
@@ -173,6 +174,7 @@ double polyline_length(const Polyline2& l) {
 struct Seed {
   Eigen::Vector2d p, dir;
   bool forced;
+  bool from_hole = false;  // forced, just outside a hole: the line starts inside it (crosses its side)
 };
 
 // A boundary loop or constraint curve `pts` (id < 0): samples with their tangents every
@@ -211,6 +213,37 @@ void seed_from_points(const Tracer& tr, const std::vector<Eigen::Vector2d>& poin
     for (int k = 0; k < 4; ++k) {
       queue.push_front({p, dir, true});
       dir = Eigen::Vector2d(-dir.y(), dir.x());
+    }
+  }
+}
+
+// A hole not much wider than the spacing can fall between the streamlines (no line reaches it,
+// and the face around it encloses an island): one forced seed where each of the four cross
+// directions at its centre leaves it, traced first, outward — as for a point support.
+void seed_from_small_holes(const Tracer& tr, const std::vector<Polygon2>& holes, double d, std::deque<Seed>& queue) {
+  for (const auto& h : holes) {
+    if (h.size() < 3) continue;
+    Eigen::Vector2d lo = h[0], hi = h[0], c = Eigen::Vector2d::Zero();
+    for (const auto& p : h) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p), c += p;
+    c /= double(h.size());
+    if ((hi - lo).norm() >= kSmallHoleSpacings * d) continue;
+    // the field just outside the hole (its first edge's midpoint, stepped away from the centre)
+    const Eigen::Vector2d m = 0.5 * (h[0] + h[1]);
+    int hint = 0;
+    Eigen::Vector2d dir;
+    if (!tr.direction(m + kSideOffset * d * (m - c).normalized(), Eigen::Vector2d(1, 0), hint, &dir, 0.0)) continue;
+    for (int k = 0; k < 4; ++k, dir = Eigen::Vector2d(-dir.y(), dir.x())) {
+      // the farthest crossing of the ray c + s dir with the hole's sides
+      double far = -1;
+      for (size_t i = 0; i < h.size(); ++i) {
+        const Eigen::Vector2d a = h[i], e = h[(i + 1) % h.size()] - a;
+        const double den = dir.x() * e.y() - dir.y() * e.x();
+        if (std::abs(den) < 1e-300) continue;
+        const Eigen::Vector2d ac = a - c;
+        const double sr = (ac.x() * e.y() - ac.y() * e.x()) / den, t = (ac.x() * dir.y() - ac.y() * dir.x()) / den;
+        if (t >= 0 && t <= 1 && sr > far) far = sr;
+      }
+      if (far > 0) queue.push_front({c + (far + kSideOffset * d) * dir, dir, true, true});
     }
   }
 }
@@ -333,6 +366,7 @@ std::vector<Polyline2> trace_streamlines(const DomainMesh& mesh, const CrossFiel
   for (const auto& c : curves.polylines)
     if (c.size() >= 2) seed_from_curve(c, false, curve_id--, d, o, grid, queue);
   seed_from_points(tr, curves.points, queue);
+  seed_from_small_holes(tr, domain.holes, d, queue);
   std::vector<Polyline2> lines;
   const double seed_r = o.seed_separation * d;
   int line_id = 0;
@@ -347,6 +381,10 @@ std::vector<Polyline2> trace_streamlines(const DomainMesh& mesh, const CrossFiel
     size_t backward = 0;
     Polyline2 line = trace_from_seed(tr, grid, s, dir, id, lo, hi, &backward);
     if (line.size() < 2 || (!s.forced && polyline_length(line) < o.min_streamline_length * d)) continue;
+    if (s.from_hole) {  // begin just inside the hole, as a boundary line ends just beyond its curve
+      line.insert(line.begin(), s.p - (kSideOffset + o.boundary_overshoot) * d * dir);
+      ++backward;
+    }
     register_streamline(line, id, -o.step * d * double(backward), d, grid, queue);
     lines.push_back(std::move(line));
   }

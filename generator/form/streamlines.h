@@ -32,7 +32,9 @@ class MeshLocator {
 };
 
 /// Streamlines of `field` at spacing d [m]: seeds on both sides of the boundary loops and of
-/// `curves.polylines`, four lines leaving each of `curves.points` along the cross, then seeds
+/// `curves.polylines`, four lines leaving each of `curves.points` along the cross and four
+/// leaving each hole whose bounding box diagonal is below 2 d (it could fall between the
+/// lines and end up an island inside a face), then seeds
 /// beside every accepted line. A line stops at the boundary (options.boundary_overshoot
 /// beyond it), near a cone (options.singular_stop), or at options.stop_separation × d from a
 /// parallel line; a seed needs options.seed_separation × d.

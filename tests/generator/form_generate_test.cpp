@@ -329,3 +329,31 @@ TEST(FormGenerate, ShortInteriorWallKeepsAVertexAtEveryCount) {
     EXPECT_EQ(on_point, 1) << n << " vertices";
   }
 }
+
+// A hole about the size of the spacing (an 8 m × 6 m hall on two 0.3 m square pillar holes,
+// asked for 200 vertices, spacing ~0.5 m): the streamlines passed between the holes, the faces
+// around them enclosed islands, and the remesh shrank the spacing until one was hit — 927
+// vertices for 200 asked (and 682 blocks for 320 in the block stage). Seeded from each small
+// hole, the count is met on the first attempt and every hole corner joins the graph.
+TEST(FormGenerate, SmallHolesAreReachedAtTheRequestedCount) {
+  Domain d{{{-4, -3}, {4, -3}, {4, 3}, {-4, 3}}, {}};
+  for (double cx : {-1.73, 1.73}) d.holes.push_back({{cx - 0.15, -0.15}, {cx + 0.15, -0.15}, {cx + 0.15, 0.15}, {cx - 0.15, 0.15}});
+  const auto H = make_expression_field("1.5 - 0.05*(x^2 + y^2)");
+  for (int n : {200, 300}) {
+    FormGenerateOptions o;
+    o.target_vertices = n;
+    GeneratedForm g;
+    ASSERT_NO_THROW(g = generate_form_diagram(d, *H, all_boundary(), o, "small holes")) << n;
+    FormDiagram f = g.form;
+    EXPECT_NO_THROW(prepare_form_diagram(f, "small holes")) << n;
+    EXPECT_EQ(g.remesh.metrics.crossings, 0) << n;
+    EXPECT_NEAR(double(g.form.vertices.rows()) / n, 1.0, 0.1) << n << " asked, " << g.form.vertices.rows() << " made";
+    for (const auto& h : d.holes)
+      for (const auto& corner : h) {
+        double nearest = INFINITY;
+        for (Eigen::Index v = 0; v < g.form.vertices.rows(); ++v)
+          nearest = std::min(nearest, (g.form.vertices.row(v).transpose() - corner).norm());
+        EXPECT_LT(nearest, 1e-9) << n << ": hole corner (" << corner.x() << ", " << corner.y() << ")";
+      }
+  }
+}
