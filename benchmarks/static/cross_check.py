@@ -21,6 +21,18 @@ def run(cmd):
     return p.returncode, time.time() - t0, p.stderr
 
 
+def collected(folder):
+    """(exit code, wall, message) of an earlier run from its report: 0 with static verdicts, 6 when it
+    stopped after the fit (no blocks), 3 without a report."""
+    path = os.path.join(folder, "report.json")
+    if not os.path.exists(path):
+        return 3, 0.0, "no report"
+    r = json.load(open(path))
+    if "static" not in r:
+        return 6, 0.0, f"stopped after the fit: status {r.get('status')}, no blocks"
+    return 0, 0.0, ""
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--masonry", required=True)
@@ -42,8 +54,7 @@ def main():
             scene = os.path.join(root, "scenes", s + ".json")
         vdir = os.path.join(a.out, s, "run" if a.run_only else "verify")
         cmd = "run" if a.run_only else "verify"
-        code, wall, err = (0 if os.path.exists(os.path.join(vdir, "report.json")) else 3, 0.0, "no report") if a.collect else \
-            run([a.masonry, cmd, scene, "--out", vdir, "-q"])
+        code, wall, err = collected(vdir) if a.collect else run([a.masonry, cmd, scene, "--out", vdir, "-q"])
         print(f"[cross_check] {s}: {cmd} exit {code}, {wall:.1f} s", file=sys.stderr)
         row = {"scene": s, "verify_exit": code, "verify_wall_s": wall}
         if code == 0:
@@ -68,8 +79,7 @@ def main():
             row["error"] = err.strip().splitlines()[-1] if err.strip() else ""
         if a.bullet:
             rdir = os.path.join(a.out, s, "run")
-            code, wall, err = (0 if os.path.exists(os.path.join(rdir, "report.json")) else 3, 0.0, "no report") if a.collect or a.run_only else \
-                run([a.masonry, "run", scene, "--out", rdir, "-q"])
+            code, wall, err = collected(rdir) if a.collect or a.run_only else run([a.masonry, "run", scene, "--out", rdir, "-q"])
             print(f"[cross_check] {s}: run exit {code}, {wall:.1f} s", file=sys.stderr)
             if code == 0:
                 r = json.load(open(os.path.join(rdir, "report.json")))
