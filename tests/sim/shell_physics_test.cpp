@@ -404,6 +404,35 @@ TEST(ShellPhysics, FormworkSlabHangsUnderTheIntrados) {
   }
 }
 
+// A folded intrados (corner heights 0, 1, 0, 1 round a unit square, so its two fan triangulations
+// make a valley and a ridge) under a thin slab: listed as built, the top fans about corner 0 and
+// the bottom about corner 3, and the volume, depth × area plus the valley minus the ridge, is
+// negative. Turning every face over about its first vertex keeps each fan and flips the sign
+// exactly; reversing the whole lists (as before c21c21c) fans from other corners and stays
+// negative. Independent truth: the divergence theorem on the slab's own triangles (the volume
+// of a closed outward mesh is positive) and the hand value 1/3 − depth.
+TEST(ShellPhysics, FormworkSlabUnderAFoldedIntradosIsTurnedOverExactly) {
+  gen::ShellBlocks s;
+  gen::ShellBlockLayout lay;
+  lay.corners = 4;
+  gen::Block solid;
+  solid.vertices.resize(8, 3);
+  const double z[4] = {0, 1, 0, 1};
+  const double xy[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  for (int i = 0; i < 4; ++i) {
+    solid.vertices.row(i) << xy[i][0], xy[i][1], z[i] + 0.1;  // extrados, unused by the slab
+    solid.vertices.row(4 + i) << xy[i][0], xy[i][1], z[i];
+  }
+  s.solids = {solid};
+  s.layout = {lay};
+  const double depth = 0.01;
+  const gen::Block f = sim::formwork_slab(s, 0, depth);
+  // top fanned about corner 0 (valley along 0-2, mean height 1/3), bottom about corner 3 (ridge
+  // along 1-3 at depth below, mean height 2/3 - depth): the turned-over slab has 1/3 - depth
+  EXPECT_NEAR(gen::mass_properties(f).volume, 1.0 / 3.0 - depth, 1e-12);
+  for (int i = 0; i < 4; ++i) EXPECT_EQ((f.vertices.row(i) - solid.vertices.row(4 + i)).norm(), 0.0);
+}
+
 // Clean start (issue 18): blocks placed on their abutments with gravity off must not move — any
 // motion is the collision shapes pushing each other apart. A doubly curved cap twists the paper's
 // side quads (normals along an edge turn about it); with planar joints the hulls meet on shared
