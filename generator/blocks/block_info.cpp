@@ -17,10 +17,13 @@ void adjacency(const ShellOffset& shell, const std::vector<char>& point_supporte
                const PatternEdges& pattern, std::vector<BlockInfo>& info) {
   const int nb = int(blocks.size());
   std::vector<std::map<int, double>> nbr(static_cast<size_t>(nb));
-  const std::vector<char> on_boundary = pattern.boundary_vertices(size_t(shell.points.rows()));
+  // ends of supported boundary edges (abutments: one block, both ends supported)
+  std::vector<char> on_support_edge(size_t(shell.points.rows()), 0);
   for (const auto& [e, bs] : pattern.all()) {
-    if (point_supported[size_t(e[0])] && point_supported[size_t(e[1])])
+    if (point_supported[size_t(e[0])] && point_supported[size_t(e[1])]) {
       for (int b : bs) info[size_t(b)].supported = true;  // boundary supports and walls
+      if (bs.size() == 1) on_support_edge[size_t(e[0])] = on_support_edge[size_t(e[1])] = 1;
+    }
     if (bs.size() == 2) {
       const Eigen::Vector3d t0 = shell.top(e[0]), t1 = shell.top(e[1]), b0 = shell.bot(e[0]), b1 = shell.bot(e[1]);
       const double area = 0.5 * (b1 - b0).cross(t0 - b0).norm() + 0.5 * (t1 - b1).cross(t0 - b1).norm();
@@ -28,15 +31,12 @@ void adjacency(const ShellOffset& shell, const std::vector<char>& point_supporte
       nbr[size_t(bs[1])][bs[0]] += area;
     }
   }
-  // Point supports: a supported vertex inside the domain (a pillar), or on the boundary with no
-  // supported boundary edge at it (a corner or a point of an open edge resting on a pier). The end
-  // vertex of a supported boundary segment is neither: the blocks there rest on the segment's edges.
-  std::vector<char> on_support_edge(size_t(shell.points.rows()), 0);
-  for (const auto& [e, bs] : pattern.all())
-    if (pattern.role(e[0], e[1]) == EdgeRole::Abutment) on_support_edge[size_t(e[0])] = on_support_edge[size_t(e[1])] = 1;
+  // Point supports: a supported vertex at no supported boundary edge — inside the domain (a
+  // pillar), or on the boundary (a corner or a point of an open edge resting on a pier). The end
+  // vertex of a supported boundary segment is not one: the blocks there rest on the segment.
   for (int b = 0; b < nb; ++b)
     for (int v : blocks[size_t(b)])
-      if (point_supported[size_t(v)] && (!on_boundary[size_t(v)] || !on_support_edge[size_t(v)])) info[size_t(b)].supported = true;
+      if (point_supported[size_t(v)] && !on_support_edge[size_t(v)]) info[size_t(b)].supported = true;
   for (int b = 0; b < nb; ++b)
     for (const auto& [o, a] : nbr[size_t(b)]) info[size_t(b)].neighbours.push_back(o), info[size_t(b)].interface_area.push_back(a);
 }
