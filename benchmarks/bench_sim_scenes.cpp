@@ -101,7 +101,13 @@ int main(int argc, char** argv) {
                {"collapse_load_factor", g.load.collapse_load_factor},
                {"collapsed", g.load.collapsed},
                {"simulated_s", g.load.release.simulated_s},
-               {"startup_push_mm", g.startup_push_m * 1e3}};
+               {"startup_push_mm", g.startup_push_m * 1e3},
+               {"release_state_hash", std::to_string(g.load.release.state_hash)},
+               {"release_sat_tests",
+                {{"full", g.load.release.sat_tests.full},
+                 {"reused", g.load.release.sat_tests.reused},
+                 {"apart", g.load.release.sat_tests.apart},
+                 {"apart_bounded", g.load.release.sat_tests.apart_bounded}}}};
         std::cerr << "[bench_sim_scenes] " << name << " run " << r + 1 << "/" << repeats << ": " << wall.back()
                   << " s wall, stands " << g.load.release.stable << ", collapse load factor "
                   << g.load.collapse_load_factor << "\n";

@@ -114,7 +114,8 @@ int main(int argc, char** argv) {
         rep["stopped_after"] = "fit";
         rc = masonry::kExitStrict;
       } else {
-        rep = masonry::pipeline::run_report(run.fit, *run.blocks, *run.statics, *run.simulation);
+        rep = masonry::pipeline::run_report(run.fit, *run.blocks, *run.statics, *run.simulation,
+                                            run.verdicts_concurrent ? std::optional<double>(run.verdicts_wall_s) : std::nullopt);
       }
     } catch (const std::exception& e) {
       rc = 1;

@@ -15,13 +15,13 @@ namespace {
 struct RunArgs {
   std::string scene, out;
   std::vector<std::string> sets;
-  bool quiet = false, fail_on_collapse = false, retry = false;
+  bool quiet = false, fail_on_collapse = false, retry = false, sequential = false;
   std::string formats = "glb,obj";
   std::string bed = "250x210";
 };
 
 int run_target(const RunArgs& a, const std::string& text) {
-  const pipeline::RunOptions ro{a.quiet, "run"};
+  const pipeline::RunOptions ro{a.quiet, "run", !a.sequential};
   const std::set<std::string> formats = pipeline::parse_formats(a.formats);
   gen::PrintKitOptions print;
   print.bed_mm = gen::parse_bed(a.bed, "--bed");
@@ -43,7 +43,7 @@ int run_target(const RunArgs& a, const std::string& text) {
   out.write("sequence.csv", sim::recording_csv(g.recording));
   out.write("collapse.glb", sim::recording_glb(g.assembly.assembly, g.recording));
   pipeline::write_frames(out, g.assembly.assembly, g.recording);
-  out.write("report.json", pipeline::run_report(fit, b, *t.statics, g).dump(2) + "\n");
+  out.write("report.json", pipeline::run_report(fit, b, *t.statics, g, t.verdicts_concurrent ? std::optional<double>(t.verdicts_wall_s) : std::nullopt).dump(2) + "\n");
   out.commit();
   ro.log("wrote " + a.out +
          "/{report.json, thrust.obj, diagrams.json, form.svg, force.svg, pattern.svg, render.png, parts.json, parts.csv, " +
@@ -86,6 +86,8 @@ CLI::App* add_run_command(CLI::App& app, int& exit_code) {
   cmd->add_flag("--retry", args->retry, "When the fit gives no surface, try a grid form diagram (~576 square cells), then fit.method=reciprocal; report which was used");
   cmd->add_flag("--fail-on-collapse", args->fail_on_collapse, "Exit 7 when the structure does not stand");
   cmd->add_flag("--quiet,-q", args->quiet, "No progress on stderr");
+  cmd->add_flag("--sequential", args->sequential,
+                "Run the static verdicts, then Bullet, on one thread (default: side by side on two threads when the machine has two)");
   cmd->callback([args, &exit_code] { exit_code = guarded([&] { return run_all(*args); }); });
   return cmd;
 }

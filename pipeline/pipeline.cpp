@@ -1,7 +1,10 @@
 #include "pipeline/pipeline.h"
 
 #include <functional>
+#include <future>
+#include <mutex>
 #include <optional>
+#include <thread>
 
 #include <algorithm>
 #include <chrono>
@@ -33,11 +36,19 @@ std::string fmt(double x) {
 
 }  // namespace
 
+namespace {
+std::mutex stderr_lines;  // the static verdicts and Bullet log from two threads in run_target
+}
+
 void RunOptions::log(const std::string& line) const {
-  if (!quiet) std::cerr << "[masonry " << tag << "] " << line << "\n";
+  if (quiet) return;
+  const std::string l = "[masonry " + tag + "] " + line + "\n";
+  const std::lock_guard<std::mutex> lock(stderr_lines);
+  std::cerr << l;
 }
 
 void RunOptions::warn(const std::string& path, const std::vector<std::string>& warnings) const {
+  const std::lock_guard<std::mutex> lock(stderr_lines);
   for (const auto& w : warnings) std::cerr << path << ": warning: " << w << "\n";
 }
 
@@ -434,8 +445,24 @@ TargetRun run_target(const std::string& text, const std::string& path, const Run
   gen::TessellationOptions to = sc.blocks;
   to.form_spacing = form_spacing(r.fit);
   r.blocks = run_blocks(sc, *fitted_surface(r.fit), to, sc.print_scale, spec, ro, print);
-  r.statics = run_generated_static(sc, *r.blocks, spec, ro);
-  r.simulation = run_generated_simulation(sc, *r.blocks, std::move(spec), ro);
+  const auto t0 = Clock::now();
+  r.verdicts_concurrent = ro.concurrent_verdicts && std::thread::hardware_concurrency() > 1;
+  if (r.verdicts_concurrent) {
+    // The statics read the blocks and the spec and write only their own result; Bullet gets its
+    // own copy of the spec. An exception in either thread comes out of get() here.
+    std::future<GeneratedStatic> statics = std::async(std::launch::async, [&, spec] { return run_generated_static(sc, *r.blocks, spec, ro); });
+    try {
+      r.simulation = run_generated_simulation(sc, *r.blocks, std::move(spec), ro);
+    } catch (...) {
+      statics.wait();  // it reads r.blocks: let it finish before the exception unwinds r
+      throw;
+    }
+    r.statics = statics.get();
+  } else {
+    r.statics = run_generated_static(sc, *r.blocks, spec, ro);
+    r.simulation = run_generated_simulation(sc, *r.blocks, std::move(spec), ro);
+  }
+  r.verdicts_wall_s = seconds_since(t0);
   return r;
 }
 

@@ -36,6 +36,11 @@ namespace masonry::pipeline {
 struct RunOptions {
   bool quiet = false;         ///< no progress lines on stderr
   std::string tag = "run";    ///< "[masonry TAG] ..." prefix of the progress lines
+  /// `run_target`: the static verdicts and Bullet side by side on two threads (they share
+  /// nothing but the blocks, read only; each result is the same as one after the other), when
+  /// the machine has more than one hardware thread. false: one after the other.
+  bool concurrent_verdicts = true;
+  /// One line on stderr; safe to call from several threads (lines never interleave).
   void log(const std::string& line) const;
   /// Prints `path: warning: w` for each warning (always, even when quiet).
   void warn(const std::string& path, const std::vector<std::string>& warnings) const;
@@ -168,9 +173,12 @@ struct TargetRun {
   std::optional<BlocksStage> blocks;
   std::optional<GeneratedStatic> statics;    ///< LP and contact verdicts (before Bullet)
   std::optional<GeneratedSimulation> simulation;
+  bool verdicts_concurrent = false;          ///< statics and Bullet ran side by side
+  double verdicts_wall_s = 0.0;              ///< wall time of statics + Bullet together
 };
 /// Scene text (overrides applied) → simulation settings (checked first: a bad key fails before
-/// minutes of work) → fit → blocks → static verdicts (LP, contact) → Bullet. Generated shells' verdict is on motion after the
+/// minutes of work) → fit → blocks → static verdicts (LP, contact) and Bullet, side by side
+/// (RunOptions::concurrent_verdicts). Generated shells' verdict is on motion after the
 /// gravity ramp unless the scene sets simulation.verdict_after_ramp.
 TargetRun run_target(const std::string& scene_text, const std::string& path, const RunOptions& ro,
                      const FitOptions& fo = {}, const gen::PrintKitOptions& print = {});

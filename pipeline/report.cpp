@@ -282,7 +282,8 @@ Json static_report(const GeneratedStatic& st) {
           {"time_s", st.time_s}};
 }
 
-Json run_report(const FitStage& fit, const BlocksStage& b, const GeneratedStatic& st, const GeneratedSimulation& g) {
+Json run_report(const FitStage& fit, const BlocksStage& b, const GeneratedStatic& st, const GeneratedSimulation& g,
+                std::optional<double> verdicts_wall_s) {
   Json r = fit_report(fit, "run");
   r["command"] = "run";
   r["blocks"] = b.shell.metrics.blocks;
@@ -323,8 +324,10 @@ Json run_report(const FitStage& fit, const BlocksStage& b, const GeneratedStatic
                      {"simulated_time_s", g.load.release.simulated_s},
                      {"release_wall_s", g.load.release.wall_s},
                      {"state_hash", std::to_string(g.load.release.state_hash)}};
-  r["time_total_s"] = r.value("time_form_diagram_s", 0.0) + r.value("time_best_fit_s", 0.0) +
-                      b.shell.metrics.time_total_s + st.time_s + g.load.wall_s;
+  // statics and Bullet side by side: their wall time together, not the sum
+  r["time_verdicts_wall_s"] = verdicts_wall_s ? Json(*verdicts_wall_s) : Json(nullptr);
+  r["time_total_s"] = r.value("time_form_diagram_s", 0.0) + r.value("time_best_fit_s", 0.0) + b.shell.metrics.time_total_s +
+                      (verdicts_wall_s ? *verdicts_wall_s : st.time_s + g.load.wall_s);
   r["time_static_s"] = st.time_s;
   return r;
 }

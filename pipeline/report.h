@@ -2,6 +2,7 @@
 // report.json of every command (DESIGN.md "report.json — the machine contract"): one function
 // per stage result. Keys and their order are the contract; non-finite numbers become null.
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "pipeline/pipeline.h"
@@ -20,8 +21,10 @@ Json fit_report(const FitStage& f, const std::string& command = "fit");
 Json tessellation_report(const BlocksStage& b);
 /// `masonry blocks`: `base` (a fit's report, or a previous run's) with the block keys.
 Json blocks_report(Json base, const BlocksStage& b);
-/// `masonry run` on a target scene.
-Json run_report(const FitStage& fit, const BlocksStage& b, const GeneratedStatic& st, const GeneratedSimulation& g);
+/// `masonry run` on a target scene. `verdicts_wall_s`: the wall time of the static verdicts and
+/// Bullet together when they ran side by side (TargetRun): time_total_s counts it instead of the sum.
+Json run_report(const FitStage& fit, const BlocksStage& b, const GeneratedStatic& st, const GeneratedSimulation& g,
+                std::optional<double> verdicts_wall_s = std::nullopt);
 /// The "static" object of a run report: LP and contact verdicts with their sanity check.
 Json static_report(const GeneratedStatic& st);
 /// static_equilibrium, static_load_factor, static_tension_needed, contact_stands,

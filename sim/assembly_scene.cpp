@@ -23,7 +23,7 @@ SimulationSpec read_simulation(const Json& j, const Reader& r) {
   r.known(sim, "/simulation",
           {"preset", "friction", "time_step", "iterations", "gravity_ramp", "ramp_damping", "settle", "formwork_lower",
            "formwork_strike", "collapse_displacement", "load_rate", "max_load_factor", "tilt_rate", "max_tilt",
-           "sleeping", "margin", "friction_anchors", "protocol", "load_block", "sample_rate", "aftermath", "quasi_static_release", "convex_tolerance", "verdict_after_ramp", "max_ramp_settlement", "supported_blocks", "sat_cache", "settle_rest_window"});
+           "sleeping", "margin", "friction_anchors", "protocol", "load_block", "sample_rate", "aftermath", "quasi_static_release", "convex_tolerance", "verdict_after_ramp", "max_ramp_settlement", "supported_blocks", "sat_cache", "sat_bound_apart", "settle_rest_window"});
   try {
     spec.settings = preset(r.str(sim, "preset", "/simulation", "screening"));
   } catch (const InvalidInput& e) {
@@ -53,6 +53,7 @@ SimulationSpec read_simulation(const Json& j, const Reader& r) {
   s.quasi_static_release = r.boolean(sim, "quasi_static_release", P, s.quasi_static_release);
   s.convex_tolerance = r.num(sim, "convex_tolerance", P, s.convex_tolerance, 0.0, 0.5);
   s.world.sat_cache_tolerance = r.num(sim, "sat_cache", P, s.world.sat_cache_tolerance, 0.0, 1e-2);
+  s.world.sat_bound_apart = r.boolean(sim, "sat_bound_apart", P, s.world.sat_bound_apart);
   spec.verdict_after_ramp_set = sim.contains("verdict_after_ramp");
   spec.supported_blocks = r.str(sim, "supported_blocks", P, spec.supported_blocks);
   if (spec.supported_blocks != "fixed" && spec.supported_blocks != "abutments")

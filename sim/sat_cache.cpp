@@ -93,7 +93,7 @@ class CachedSatAlgorithm : public btActivatingCollisionAlgorithm {
     const btTransform rel = trA.inverseTimes(trB);  // B in A's frame
     btVector3 sep;
     bool overlap = false;
-    if (separated_ && shape0 == shape0_ && separates(hullA, hullB, trA, trB, trA.getBasis() * separating_local_)) {
+    if (separated_ && shape0 == shape0_ && still_apart(hullA, hullB, trA, trB, rel)) {
       // still apart along the axis that separated them: no contact (exact, no tolerance)
       ++params_.stats.apart;
     } else if (reusable(shape0, rel)) {
@@ -121,6 +121,9 @@ class CachedSatAlgorithm : public btActivatingCollisionAlgorithm {
         edge_normal_local_ = trA.getBasis().transpose() * counting.normal;
       }
       separated_ = !overlap && find_separating_direction(hullA, hullB, trA, trB, separating_local_);
+      gap_ = -1;  // the next apart check projects, and anchors the bound
+      if (separated_ && radius_sep_ < 0)
+        for (int v = 0; v < hullB.m_vertices.size(); ++v) radius_sep_ = std::max(radius_sep_, double(hullB.m_vertices[v].length()));
       shape0_ = shape0;
       if (valid_) {
         // A face axis is a face normal of A or of B: kept in its owner's frame, so that a reuse
@@ -153,14 +156,42 @@ class CachedSatAlgorithm : public btActivatingCollisionAlgorithm {
   }
 
  private:
+  // True when the hulls are still apart along the direction that separated them (fixed in A's
+  // frame), as `separates` along it would say. The gap along it depends only on B's pose in A's
+  // frame, and no point of B has moved in that frame by more than |Δt| + θ r_B since the last
+  // projection (θ the relative rotation, r_B B's largest vertex distance from its origin): while
+  // that bound stays below the gap measured then (less 1e-9, far above the rounding of either
+  // projection), the answer is the same without projecting. Otherwise both hulls are projected
+  // and the gap re-measured.
+  bool still_apart(const btConvexPolyhedron& a, const btConvexPolyhedron& b, const btTransform& ta, const btTransform& tb,
+                   const btTransform& rel) {
+    if (gap_ > 0 && params_.bound_apart) {
+      if (gap_ - (double((rel.getOrigin() - rel_gap_.getOrigin()).length()) + rotation_angle(rel, rel_gap_) * radius_sep_) > 1e-9) {
+        ++params_.stats.apart_bounded;
+        return true;
+      }
+    }
+    btScalar min_a, max_a, min_b, max_b;
+    btVector3 w0, w1;
+    const btVector3 dir = ta.getBasis() * separating_local_;
+    a.project(ta, dir, min_a, max_a, w0, w1);
+    b.project(tb, dir, min_b, max_b, w0, w1);
+    const bool apart = max_a < min_b || max_b < min_a;  // as separates()
+    gap_ = apart ? double(std::max(min_b - max_a, min_a - max_b)) : -1.0;
+    rel_gap_ = rel;
+    return apart;
+  }
+  // The angle of the rotation from pose `from` to pose `to` (relative poses of the pair).
+  static double rotation_angle(const btTransform& to, const btTransform& from) {
+    const btQuaternion dq = to.getRotation() * from.getRotation().inverse();
+    return 2.0 * std::acos(std::min(1.0, std::abs(double(dq.getW()))));
+  }
   // Reusable while no point of B has moved relative to A by more than tolerance_m since the
   // last full test: |Δt| + θ r_B bounds it (θ the relative rotation, r_B B's largest vertex
   // distance from its origin), so the rotation allowed is the translation's over the size.
   bool reusable(const btCollisionShape* shape0, const btTransform& rel) const {
     if (!valid_ || shape0 != shape0_ || reuses_ >= params_.refresh_steps) return false;
-    const btQuaternion dq = rel.getRotation() * rel_.getRotation().inverse();
-    const double angle = 2.0 * std::acos(std::min(1.0, std::abs(double(dq.getW()))));
-    return double((rel.getOrigin() - rel_.getOrigin()).length()) + angle * radius_b_ <= params_.tolerance_m;
+    return double((rel.getOrigin() - rel_.getOrigin()).length()) + rotation_angle(rel, rel_) * radius_b_ <= params_.tolerance_m;
   }
   // True when world direction `sep` is (±) the normal of one of `hull`'s faces at pose `tr`.
   static bool face_axis_of(const btConvexPolyhedron& hull, const btTransform& tr, const btVector3& sep) {
@@ -178,6 +209,9 @@ class CachedSatAlgorithm : public btActivatingCollisionAlgorithm {
   btVector3 edge_on_a_local_, edge_on_b_local_, edge_normal_local_;
   bool separated_ = false;            // the last full test found the hulls apart ...
   btVector3 separating_local_{0, 0, 1};  // ... along this direction (A's frame)
+  double gap_ = -1;                   // the gap along it at the last projection (-1: none) ...
+  btTransform rel_gap_;               // ... with B at this pose in A's frame
+  double radius_sep_ = -1;            // B's largest vertex distance from its origin
   const btCollisionShape* shape0_ = nullptr;
   btVector3 axis_local_{0, 0, 1};     // in A's frame, or in B's when axis_on_b_
   bool axis_on_b_ = false;

@@ -27,10 +27,14 @@ struct CachedSatCreateFunc : btCollisionAlgorithmCreateFunc {
   double tolerance_m = 1e-4;
   int refresh_steps = 64;
   btCollisionAlgorithmCreateFunc* fallback = nullptr;  ///< for shapes without polyhedral features
+  /// A separated pair is found still apart by a motion bound while B has moved relative to A by
+  /// less than the gap along their separating axis (no projection; the same answer as
+  /// projecting, so the same simulation bit for bit). false: both hulls are projected every step.
+  bool bound_apart = true;
   /// Per hull pair and step: full SAT runs, reuses of an overlapping pair's axis, pairs found
-  /// still apart along their last separating axis.
+  /// still apart along their last separating axis (of which `apart_bounded` by the motion bound).
   struct Stats {
-    long long full = 0, reused = 0, apart = 0;
+    long long full = 0, reused = 0, apart = 0, apart_bounded = 0;
   } stats;
   btCollisionAlgorithm* CreateCollisionAlgorithm(btCollisionAlgorithmConstructionInfo& ci, const btCollisionObjectWrapper* body0,
                                                  const btCollisionObjectWrapper* body1) override;

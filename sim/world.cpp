@@ -72,6 +72,7 @@ World::World(const WorldDef& def) : impl_(std::make_unique<Impl>()) {
   w.getDispatchInfo().m_enableSatConvex = true;
   if (def.sat_cache_tolerance > 0) {
     impl_->cached_sat.tolerance_m = def.sat_cache_tolerance;
+    impl_->cached_sat.bound_apart = def.sat_bound_apart;
     register_cached_sat(impl_->dispatcher, impl_->cached_sat,
                         impl_->config.getCollisionAlgorithmCreateFunc(CONVEX_HULL_SHAPE_PROXYTYPE, CONVEX_HULL_SHAPE_PROXYTYPE));
   }
@@ -246,7 +247,7 @@ double World::mass(BodyId id) const {
 
 World::SatCacheStats World::sat_cache_stats() const {
   const auto& st = impl_->cached_sat.stats;
-  return {st.full, st.reused, st.apart};
+  return {st.full, st.reused, st.apart, st.apart_bounded};
 }
 
 double World::kinetic_energy() const {

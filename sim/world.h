@@ -28,6 +28,11 @@ struct WorldDef {
   /// (relative translation + rotation × radius; contacts are still clipped every step;
   /// sim/sat_cache.h). 0: the full test every step.
   double sat_cache_tolerance = 1e-4;
+  /// With the cache: a separated pair is confirmed apart by a motion bound instead of projecting
+  /// both hulls while the bound is below the gap (sim/sat_cache.h; the same simulation bit for
+  /// bit, so a switch for the tests and benchmarks that show it, not a setting; scene key
+  /// simulation.sat_bound_apart).
+  bool sat_bound_apart = true;
   double sleep_linear = 0.01, sleep_angular = 0.01;  // [m/s], [rad/s] when sleeping is on
 };
 
@@ -87,7 +92,7 @@ class World {
   /// Hull-pair tests of this world so far (sim/sat_cache.h): full separating-axis tests, reuses
   /// of a touching pair's axis, separated pairs confirmed apart along their last separating axis.
   struct SatCacheStats {
-    long long full = 0, reused = 0, apart = 0;
+    long long full = 0, reused = 0, apart = 0, apart_bounded = 0;  ///< apart_bounded: of `apart`, by the motion bound
   };
   SatCacheStats sat_cache_stats() const;
   /// Hash of all dynamic body states (bitwise), for determinism checks.

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <thread>
 
 #include <stb/stb_image_write.h>
 
@@ -419,6 +420,29 @@ TEST(Run, TargetSceneGoesFromSurfaceToBulletVerdict) {
   for (const char* f : {"form.svg", "force.svg", "pattern.svg", "render.png", "blocks.glb", "parts.json", "collapse.glb",
                         "sequence.csv", "frame_00.png", "frame_05.png", "thrust.obj"})
     EXPECT_TRUE(fs::exists(out / f)) << f;
+  // The static verdicts ran beside Bullet on a second thread: one after the other on one thread
+  // they give every figure of the report (times and timings aside) and the recorded sequence to
+  // the last bit.
+  if (std::thread::hardware_concurrency() > 1) {
+    ASSERT_TRUE(rep["time_verdicts_wall_s"].is_number());
+    EXPECT_NEAR(rep["time_total_s"].get<double>(),
+                rep["time_form_diagram_s"].get<double>() + rep["time_best_fit_s"].get<double>() +
+                    rep["time_tessellation_s"].get<double>() + rep["time_verdicts_wall_s"].get<double>(),
+                1e-9);
+  }
+  const fs::path seq = fresh_dir("run-target-sequential");
+  const RunResult rs = run("run " + scene + " --out " + seq.string() + fast + " --sequential");
+  ASSERT_EQ(rs.code, 0) << rs.output;
+  const auto reps = nlohmann::json::parse(slurp(seq / "report.json"));
+  EXPECT_TRUE(reps["time_verdicts_wall_s"].is_null());
+  const auto untimed = [](nlohmann::json j) {
+    nlohmann::json flat = j.flatten(), kept;
+    for (auto it = flat.begin(); it != flat.end(); ++it)
+      if (it.key().find("tim") == std::string::npos && it.key().find("wall") == std::string::npos) kept[it.key()] = it.value();
+    return kept;
+  };
+  EXPECT_EQ(untimed(rep), untimed(reps));
+  EXPECT_EQ(slurp(out / "sequence.csv"), slurp(seq / "sequence.csv"));
   // a bad simulation key fails before any work, with no output
   const fs::path none = fresh_dir("run-bad");
   const RunResult bad = run("run " + scene + " --out " + none.string() + " --set simulation.preset=bogus");

@@ -49,6 +49,42 @@ TEST(SatCache, DefaultToleranceSkipsMostTestsOfAStandingVault) {
   EXPECT_EQ(off.sat_tests.full + off.sat_tests.reused + off.sat_tests.apart, 0) << "without the cache Bullet's own algorithm runs";
 }
 
+TEST(SatCache, MotionBoundOnSeparatedPairsIsTheProjectionsAnswer) {
+  // A separated pair is confirmed apart without projecting while B has moved (relative to A)
+  // by less than the gap along their separating axis. It must give the answer the projections
+  // give, so the same simulation to the last bit: on a standing barrel (micrometre motion, the
+  // bound holds for most checks) and on an arch collapsing under a point load (blocks flying
+  // apart and into each other, the bound failing and the gap re-measured), with the recorded
+  // aftermath.
+  BarrelParams p;
+  p.rings = 3;
+  const Assembly barrel = make_barrel(p);
+  SimSettings on = short_screening(WorldDef{}.sat_cache_tolerance), off = on;
+  off.world.sat_bound_apart = false;
+  const StabilityReport a = run_formwork_removal(barrel, on), b = run_formwork_removal(barrel, off);
+  EXPECT_EQ(a.state_hash, b.state_hash);
+  EXPECT_EQ(a.sat_tests.apart, b.sat_tests.apart);
+  EXPECT_EQ(a.sat_tests.full, b.sat_tests.full);
+  EXPECT_EQ(b.sat_tests.apart_bounded, 0);
+  EXPECT_GT(a.sat_tests.apart_bounded, a.sat_tests.apart / 2) << "the bound should spare most projections of a standing vault";
+  std::printf("barrel: %lld of %lld apart checks by the bound\n", a.sat_tests.apart_bounded, a.sat_tests.apart);
+
+  ArchParams ap;
+  ap.thickness = 0.15;
+  const Assembly arch = make_arch(ap);
+  on.settle_s = off.settle_s = 1.0;
+  on.load_rate = off.load_rate = 0.5;
+  Recording ra, rb;
+  const LoadReport la = run_point_load(arch, on, -1, &ra), lb = run_point_load(arch, off, -1, &rb);
+  ASSERT_TRUE(la.collapsed);
+  EXPECT_EQ(la.collapse_load_factor, lb.collapse_load_factor);
+  ASSERT_EQ(ra.frames.size(), rb.frames.size());
+  ASSERT_GT(ra.collapse_frame, 0);
+  for (size_t f = 0; f < ra.frames.size(); ++f)
+    for (size_t k = 0; k < ra.frames[f].position.size(); ++k)
+      ASSERT_EQ(ra.frames[f].position[k], rb.frames[f].position[k]) << "frame " << f << ", block " << k;
+}
+
 TEST(SatCache, ArchStandsThickAndCollapsesThinWithEitherNarrowPhase) {
   // the 20-voussoir arch (theory t/R 0.1075) stands at 0.13 and collapses at 0.09 with the full
   // test every step and with the cache (the point load against the LP: verify/bullet_lp_test.cpp)
