@@ -171,7 +171,7 @@ struct TargetRun {
   FitStage fit;
   bool stopped_after_fit = false;            ///< the fit gave no surface: no blocks, no simulation
   std::optional<BlocksStage> blocks;
-  std::optional<GeneratedStatic> statics;    ///< LP and contact verdicts (before Bullet)
+  std::optional<GeneratedStatic> statics;    ///< LP and contact verdicts (beside Bullet, or before it)
   std::optional<GeneratedSimulation> simulation;
   bool verdicts_concurrent = false;          ///< statics and Bullet ran side by side
   double verdicts_wall_s = 0.0;              ///< wall time of statics + Bullet together
