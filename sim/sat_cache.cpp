@@ -166,7 +166,7 @@ class CachedSatAlgorithm : public btActivatingCollisionAlgorithm {
   bool still_apart(const btConvexPolyhedron& a, const btConvexPolyhedron& b, const btTransform& ta, const btTransform& tb,
                    const btTransform& rel) {
     if (gap_ > 0 && params_.bound_apart) {
-      if (gap_ - (double((rel.getOrigin() - rel_gap_.getOrigin()).length()) + rotation_angle(rel, rel_gap_) * radius_sep_) > 1e-9) {
+      if (gap_ - (double((rel.getOrigin() - rel_gap_.getOrigin()).length()) + rotation_bound(rel, rel_gap_) * radius_sep_) > 1e-9) {
         ++params_.stats.apart_bounded;
         return true;
       }
@@ -181,7 +181,10 @@ class CachedSatAlgorithm : public btActivatingCollisionAlgorithm {
     rel_gap_ = rel;
     return apart;
   }
-  // The angle of the rotation from pose `from` to pose `to` (relative poses of the pair).
+  // The angle of the rotation from pose `from` to pose `to` (relative poses of the pair), off by
+  // up to ~6e-8 rad at tiny angles. Only the reuse threshold uses it: a heuristic, where that
+  // noise is harmless, and rotation_bound there would move reuse decisions and with them every
+  // chaotic verdict measured so far.
   static double rotation_angle(const btTransform& to, const btTransform& from) {
     const btQuaternion dq = to.getRotation() * from.getRotation().inverse();
     return 2.0 * std::acos(std::min(1.0, std::abs(double(dq.getW()))));
@@ -237,6 +240,18 @@ btCollisionAlgorithm* CachedSatCreateFunc::CreateCollisionAlgorithm(btCollisionA
   (void)ci.m_dispatcher1;
   void* mem = btAlignedAlloc(sizeof(CachedSatAlgorithm), 16);
   return new (mem) CachedSatAlgorithm(ci.m_manifold, ci, body0, body1, *this);
+}
+
+double rotation_bound(const btTransform& to, const btTransform& from) {
+  // D = R_to R_fromᵀ: sin θ is the length of its skew part, cos θ = (tr D − 1)/2.
+  const btMatrix3x3& a = to.getBasis();
+  const btMatrix3x3& b = from.getBasis();
+  double d[3][3];
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) d[i][j] = double(a[i].dot(b[j]));
+  const double sx = 0.5 * (d[2][1] - d[1][2]), sy = 0.5 * (d[0][2] - d[2][0]), sz = 0.5 * (d[1][0] - d[0][1]);
+  const double c = 0.5 * (d[0][0] + d[1][1] + d[2][2] - 1.0);
+  return std::atan2(std::sqrt(sx * sx + sy * sy + sz * sz), c) * (1.0 + 1e-12) + 1e-15;
 }
 
 void register_cached_sat(btCollisionDispatcher& dispatcher, CachedSatCreateFunc& create, btCollisionAlgorithmCreateFunc* fallback) {

@@ -13,6 +13,7 @@
 #include <BulletCollision/CollisionDispatch/btCollisionCreateFunc.h>
 
 class btCollisionDispatcher;
+class btTransform;
 
 namespace masonry::sim {
 
@@ -39,6 +40,12 @@ struct CachedSatCreateFunc : btCollisionAlgorithmCreateFunc {
   btCollisionAlgorithm* CreateCollisionAlgorithm(btCollisionAlgorithmConstructionInfo& ci, const btCollisionObjectWrapper* body0,
                                                  const btCollisionObjectWrapper* body1) override;
 };
+
+/// An upper bound of the angle [rad] of the rotation from pose `from` to pose `to`, tight to
+/// ~1e-12 relative: atan2 of the skew part and the trace of R_to R_fromᵀ, well conditioned at
+/// the micro-radians of a standing vault (acos of a quaternion's w loses half the digits there,
+/// ~6e-8 rad) and without building a quaternion. The apart bound's rotation term.
+double rotation_bound(const btTransform& to, const btTransform& from);
 
 void register_cached_sat(btCollisionDispatcher& dispatcher, CachedSatCreateFunc& create, btCollisionAlgorithmCreateFunc* fallback);
 

@@ -28,8 +28,9 @@ gtest_discover_tests(generator_tests DISCOVERY_TIMEOUT 60)
 add_executable(sim_tests sim/world_test.cpp sim/protocols_test.cpp sim/shell_physics_test.cpp sim/determinism_test.cpp
   sim/assemblies_test.cpp sim/recording_io_test.cpp sim/sat_cache_test.cpp)
 # masonry::generator only to build shells for the shell-physics tests; sim itself links core only.
-# TinyGLTF and stb: recording_io_test reads the GLB and PNG outputs back.
-target_link_libraries(sim_tests PRIVATE masonry::sim masonry::generator TinyGLTF::TinyGLTF stb GTest::gtest_main)
+# TinyGLTF and stb: recording_io_test reads the GLB and PNG outputs back. Bullet: sat_cache_test
+# checks sim/sat_cache.h's rotation bound, a function of Bullet transforms (sim's own internals).
+target_link_libraries(sim_tests PRIVATE masonry::sim masonry::generator TinyGLTF::TinyGLTF stb PkgConfig::BULLET GTest::gtest_main)
 masonry_set_warnings(sim_tests)
 gtest_discover_tests(sim_tests DISCOVERY_TIMEOUT 60)
 

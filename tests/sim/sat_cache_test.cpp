@@ -5,10 +5,15 @@
 // The point-load factor of either against the limit-analysis LP: tests/verify/bullet_lp_test.cpp.
 #include <gtest/gtest.h>
 
+#include <btBulletCollisionCommon.h>
+
+#include <cmath>
 #include <cstdio>
+#include <random>
 
 #include "sim/assemblies.h"
 #include "sim/protocols.h"
+#include "sim/sat_cache.h"
 
 namespace masonry::sim {
 namespace {
@@ -18,6 +23,31 @@ SimSettings short_screening(double tolerance) {
   s.settle_s = 2.0;
   s.world.sat_cache_tolerance = tolerance;
   return s;
+}
+
+TEST(SatCache, RotationBoundIsAnUpperBoundTightAtMicroRadians) {
+  // truth: the angle a rotation was built from (axis-angle), from 1e-9 rad to 3 rad, applied to
+  // random orientations; the bound must never be below it and stay within 1e-11 rad + 1e-11
+  // relative of it. The quaternion's acos misses tiny angles by up to ~6e-8 rad: the control.
+  std::mt19937 rng(7);
+  std::normal_distribution<double> n;
+  double worst_over = 0, worst_acos = 0;
+  for (int i = 0; i < 2000; ++i) {
+    btQuaternion q(n(rng), n(rng), n(rng), n(rng));
+    q.normalize();
+    btVector3 axis(n(rng), n(rng), n(rng));
+    axis.normalize();
+    const double angle = std::pow(10.0, -9.0 + 9.47 * (i % 101) / 100.0);
+    const btTransform from(q), to(btQuaternion(axis, angle) * q);
+    const double b = rotation_bound(to, from);
+    ASSERT_GE(b, angle) << "angle " << angle;
+    worst_over = std::max(worst_over, (b - angle) / (1.0 + angle));
+    const btQuaternion dq = to.getRotation() * from.getRotation().inverse();
+    worst_acos = std::max(worst_acos, std::abs(2.0 * std::acos(std::min(1.0, std::abs(double(dq.getW())))) - angle));
+  }
+  std::printf("rotation bound: at most %.3g above the angle; acos of w off by up to %.3g rad\n", worst_over, worst_acos);
+  EXPECT_LT(worst_over, 1e-11);
+  EXPECT_GT(worst_acos, 1e-9);  // the control: the conditioning the bound avoids
 }
 
 TEST(SatCache, VanishingToleranceIsBulletsOwnNarrowPhase) {
