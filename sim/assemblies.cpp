@@ -82,12 +82,14 @@ Assembly make_incline(const InclineParams& p, double friction, double density) {
   if (!(p.width > 0) || !(p.height > 0) || !(p.depth > 0) || p.angle_deg < 0 || p.angle_deg >= 89)
     throw InvalidInput("incline: need positive sizes and 0 <= angle < 89 degrees");
   Assembly as = empty_assembly("incline", friction, density, std::max(p.width, p.height), p.width);
-  const double th = p.angle_deg * M_PI / 180.0;
-  auto rotate = [&](gen::Block b) {  // slope rises toward +x
+  const double th = p.angle_deg * M_PI / 180.0, az = p.azimuth_deg * M_PI / 180.0;
+  auto rotate = [&](gen::Block b) {  // slope rises toward +x, then turned by the azimuth about z
     for (Eigen::Index v = 0; v < b.vertices.rows(); ++v) {
-      const double x = b.vertices(v, 0), z = b.vertices(v, 2);
-      b.vertices(v, 0) = std::cos(th) * x - std::sin(th) * z;
-      b.vertices(v, 2) = std::sin(th) * x + std::cos(th) * z;
+      const double x0 = b.vertices(v, 0), z0 = b.vertices(v, 2);
+      const double x = std::cos(th) * x0 - std::sin(th) * z0, y = b.vertices(v, 1);
+      b.vertices(v, 0) = std::cos(az) * x - std::sin(az) * y;
+      b.vertices(v, 1) = std::sin(az) * x + std::cos(az) * y;
+      b.vertices(v, 2) = std::sin(th) * x0 + std::cos(th) * z0;
     }
     return b;
   };

@@ -28,6 +28,7 @@ struct InclineParams {
   double width = 0.2;       // b, along the slope [m]
   double height = 0.2;      // h [m]
   double depth = 0.2;       // [m]
+  double azimuth_deg = 0.0; // the whole incline turned about z (0: the slope rises toward +x)
 };
 
 struct StackParams {

@@ -23,7 +23,7 @@ SimulationSpec read_simulation(const Json& j, const Reader& r) {
   r.known(sim, "/simulation",
           {"preset", "friction", "time_step", "iterations", "gravity_ramp", "ramp_damping", "settle", "formwork_lower",
            "formwork_strike", "collapse_displacement", "load_rate", "max_load_factor", "tilt_rate", "max_tilt",
-           "sleeping", "margin", "friction_anchors", "protocol", "load_block", "sample_rate", "aftermath", "quasi_static_release", "convex_tolerance", "verdict_after_ramp", "max_ramp_settlement", "supported_blocks", "sat_cache", "sat_bound_apart", "settle_rest_window"});
+           "sleeping", "margin", "friction_anchors", "protocol", "load_block", "sample_rate", "aftermath", "quasi_static_release", "convex_tolerance", "verdict_after_ramp", "max_ramp_settlement", "supported_blocks", "sat_cache", "sat_bound_apart", "settle_rest_window", "friction_model"});
   try {
     spec.settings = preset(r.str(sim, "preset", "/simulation", "screening"));
   } catch (const InvalidInput& e) {
@@ -54,6 +54,11 @@ SimulationSpec read_simulation(const Json& j, const Reader& r) {
   s.convex_tolerance = r.num(sim, "convex_tolerance", P, s.convex_tolerance, 0.0, 0.5);
   s.world.sat_cache_tolerance = r.num(sim, "sat_cache", P, s.world.sat_cache_tolerance, 0.0, 1e-2);
   s.world.sat_bound_apart = r.boolean(sim, "sat_bound_apart", P, s.world.sat_bound_apart);
+  {
+    const std::string fm = r.str(sim, "friction_model", P, s.world.disk_friction ? "disk" : "box");
+    if (fm != "box" && fm != "disk") r.fail("/simulation/friction_model", "expected box or disk");
+    s.world.disk_friction = fm == "disk";
+  }
   spec.verdict_after_ramp_set = sim.contains("verdict_after_ramp");
   spec.supported_blocks = r.str(sim, "supported_blocks", P, spec.supported_blocks);
   if (spec.supported_blocks != "fixed" && spec.supported_blocks != "abutments")
@@ -155,9 +160,10 @@ AssemblyScene parse_assembly_scene(const std::string& text, const std::string& p
       if (p.thickness >= 2 * p.radius) r.fail(A + "/thickness", "must be below twice the radius");
       sc.assembly = build([&] { return make_barrel(p, friction, density); });
     } else if (sc.kind == "incline") {
-      r.known(q, A, {"angle_deg", "width", "height", "depth"});
+      r.known(q, A, {"angle_deg", "width", "height", "depth", "azimuth_deg"});
       InclineParams p;
       p.angle_deg = r.num(q, "angle_deg", A, p.angle_deg, 0.0, 89.0);
+      p.azimuth_deg = r.num(q, "azimuth_deg", A, p.azimuth_deg, -360.0, 360.0);
       p.width = r.num(q, "width", A, p.width, 0.0, 1e4, true);
       p.height = r.num(q, "height", A, p.height, 0.0, 1e4, true);
       p.depth = r.num(q, "depth", A, p.depth, 0.0, 1e4, true);

@@ -14,6 +14,95 @@ namespace {
 btVector3 bt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
 Eigen::Vector3d eig(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
 
+// Bullet's sequential-impulse solver with one change when `disk` is set: a contact's two
+// friction rows are solved as Bullet solves them (each clamped to ±μ λ_n, a square), and then,
+// when the pair (λ1, λ2) lies outside the disk of radius μ λ_n, both are scaled back onto it
+// (the difference applied as impulses along each row, through Bullet's own row solver with both
+// limits at the target). So a contact carries at most μ λ_n in every direction, as Coulomb's
+// cone and the static verdicts' pyramid; the square's corners carried √2 μ λ_n
+// (notes/bullet-module.md, "Isotropic friction"). Everything else is Bullet's own
+// solveSingleIteration (the non-interleaved order, no randomisation: the modes World uses);
+// other solver modes fall back to it unchanged.
+class DiskFrictionSolver : public btSequentialImpulseConstraintSolver {
+ public:
+  bool disk = false;
+  long long projected = 0;  // friction pairs scaled back onto the disk, all iterations
+
+ protected:
+  btScalar solveSingleIteration(int iteration, btCollisionObject** bodies, int numBodies, btPersistentManifold** manifoldPtr,
+                                int numManifolds, btTypedConstraint** constraints, int numConstraints,
+                                const btContactSolverInfo& info, btIDebugDraw* debugDrawer) override {
+    const int mode = info.m_solverMode;
+    if (!disk || !(mode & SOLVER_USE_2_FRICTION_DIRECTIONS) || (mode & SOLVER_INTERLEAVE_CONTACT_AND_FRICTION_CONSTRAINTS) ||
+        (mode & SOLVER_RANDMIZE_ORDER))
+      return btSequentialImpulseConstraintSolver::solveSingleIteration(iteration, bodies, numBodies, manifoldPtr, numManifolds,
+                                                                       constraints, numConstraints, info, debugDrawer);
+    btScalar residual2 = 0;
+    auto row = [&](const btSolverConstraint& c, bool lower_limit_only) {
+      btSolverBody& a = m_tmpSolverBodyPool[c.m_solverBodyIdA];
+      btSolverBody& b = m_tmpSolverBodyPool[c.m_solverBodyIdB];
+      const btScalar r = lower_limit_only ? resolveSingleConstraintRowLowerLimit(a, b, c) : resolveSingleConstraintRowGeneric(a, b, c);
+      residual2 = btMax(residual2, r * r);
+    };
+    for (int j = 0; j < m_tmpSolverNonContactConstraintPool.size(); ++j) {
+      const btSolverConstraint& c = m_tmpSolverNonContactConstraintPool[m_orderNonContactConstraintPool[j]];
+      if (iteration < c.m_overrideNumSolverIterations) row(c, false);
+    }
+    if (iteration >= info.m_numIterations) return residual2;
+    for (int j = 0; j < numConstraints; ++j)
+      if (constraints[j]->isEnabled()) {
+        btSolverBody& a = m_tmpSolverBodyPool[getOrInitSolverBody(constraints[j]->getRigidBodyA(), info.m_timeStep)];
+        btSolverBody& b = m_tmpSolverBodyPool[getOrInitSolverBody(constraints[j]->getRigidBodyB(), info.m_timeStep)];
+        constraints[j]->solveConstraintObsolete(a, b, info.m_timeStep);
+      }
+    for (int j = 0; j < m_tmpSolverContactConstraintPool.size(); ++j) row(m_tmpSolverContactConstraintPool[m_orderTmpConstraintPool[j]], true);
+    const int nf = m_tmpSolverContactFrictionConstraintPool.size();
+    for (int j = 0; j < nf; ++j) {
+      btSolverConstraint& f1 = m_tmpSolverContactFrictionConstraintPool[m_orderFrictionConstraintPool[j]];
+      const btScalar normal = m_tmpSolverContactConstraintPool[f1.m_frictionIndex].m_appliedImpulse;
+      btSolverConstraint* f2 = nullptr;  // the contact's second row: the next one, same contact
+      if (j + 1 < nf) {
+        btSolverConstraint& next = m_tmpSolverContactFrictionConstraintPool[m_orderFrictionConstraintPool[j + 1]];
+        if (next.m_frictionIndex == f1.m_frictionIndex) f2 = &next;
+      }
+      if (normal > 0) {
+        const btScalar radius = f1.m_friction * normal;
+        f1.m_lowerLimit = -radius, f1.m_upperLimit = radius;
+        row(f1, false);
+        if (f2) {
+          f2->m_lowerLimit = -radius, f2->m_upperLimit = radius;
+          row(*f2, false);
+          const btScalar l1 = f1.m_appliedImpulse, l2 = f2->m_appliedImpulse;
+          const btScalar len2 = l1 * l1 + l2 * l2;
+          if (len2 > radius * radius) {
+            const btScalar k = radius / btSqrt(len2);
+            f1.m_lowerLimit = f1.m_upperLimit = l1 * k;
+            f2->m_lowerLimit = f2->m_upperLimit = l2 * k;
+            btSolverBody& a1 = m_tmpSolverBodyPool[f1.m_solverBodyIdA];
+            btSolverBody& b1 = m_tmpSolverBodyPool[f1.m_solverBodyIdB];
+            resolveSingleConstraintRowGeneric(a1, b1, f1);
+            btSolverBody& a2 = m_tmpSolverBodyPool[f2->m_solverBodyIdA];
+            btSolverBody& b2 = m_tmpSolverBodyPool[f2->m_solverBodyIdB];
+            resolveSingleConstraintRowGeneric(a2, b2, *f2);
+            ++projected;
+          }
+        }
+      }
+      if (f2) ++j;
+    }
+    for (int j = 0; j < m_tmpSolverContactRollingFrictionConstraintPool.size(); ++j) {
+      btSolverConstraint& c = m_tmpSolverContactRollingFrictionConstraintPool[j];
+      const btScalar normal = m_tmpSolverContactConstraintPool[c.m_frictionIndex].m_appliedImpulse;
+      if (normal > 0) {
+        const btScalar m = btMin(c.m_friction * normal, c.m_friction);
+        c.m_lowerLimit = -m, c.m_upperLimit = m;
+        row(c, false);
+      }
+    }
+    return residual2;
+  }
+};
+
 }  // namespace
 
 struct World::Impl {
@@ -22,7 +111,7 @@ struct World::Impl {
   CachedSatCreateFunc cached_sat;  // outlives the dispatcher's algorithms
   btCollisionDispatcher dispatcher{&config};
   btDbvtBroadphase broadphase;
-  btSequentialImpulseConstraintSolver solver;
+  DiskFrictionSolver solver;
   btDiscreteDynamicsWorld world{&dispatcher, &broadphase, &solver, &config};
   struct Body {
     std::vector<std::unique_ptr<btCollisionShape>> children;  // of a compound shape
@@ -69,6 +158,7 @@ World::World(const WorldDef& def) : impl_(std::make_unique<Impl>()) {
   si.m_solverMode = SOLVER_USE_WARMSTARTING | SOLVER_SIMD;
   if (def.two_friction_directions)
     si.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS | SOLVER_DISABLE_VELOCITY_DEPENDENT_FRICTION_DIRECTION;
+  impl_->solver.disk = def.disk_friction;
   w.getDispatchInfo().m_enableSatConvex = true;
   if (def.sat_cache_tolerance > 0) {
     impl_->cached_sat.tolerance_m = def.sat_cache_tolerance;

@@ -18,6 +18,11 @@ struct WorldDef {
   double margin_m = 1e-3;                    // collision margin of hulls (true vertices kept)
   bool friction_anchors = true;              // CF_HAS_FRICTION_ANCHOR: no slow creep
   bool two_friction_directions = true;       // + no velocity-dependent friction direction
+  /// With two friction directions: a contact's friction impulse is kept inside the disk μ λ_n
+  /// (isotropic Coulomb, as the static verdicts) instead of Bullet's square of half-width μ λ_n,
+  /// whose corners carry √2 μ λ_n (sim/world.cpp DiskFrictionSolver). Scene key
+  /// simulation.friction_model ("box" | "disk").
+  bool disk_friction = false;
   bool sleeping = false;                     // off for verification runs
   double split_impulse_threshold_m = -1e-3;  // penetration depth that triggers split impulse
   double erp2 = 0.2;

@@ -60,6 +60,31 @@ TEST_P(InclineTest, SlidesAboveFrictionAngleOnly) {
 }
 INSTANTIATE_TEST_SUITE_P(TwoDegrees, InclineTest, ::testing::Values(-2.0, 2.0));
 
+// Coulomb's law does not know the direction of the slope: with the disk friction model the block
+// slides 2° above atan μ and stays 2° below it whatever the slope's azimuth. Bullet's square
+// (the box model) carries up to √2 μ λ_n off its axes: at an azimuth of 45° the slope direction
+// lies 40° off its first friction axis (btPlaneSpace1 of the normal), where the square holds
+// μ / cos 40° = 1.31 μ, so the block stays put at θc + 2° — the control.
+TEST(InclineFriction, DiskFrictionSlidesAtTheFrictionAngleInEveryDirection) {
+  const double mu = 0.6, theta_c = std::atan(mu) * 180 / M_PI;
+  for (double azimuth : {0.0, 20.0, 45.0, 70.0, 135.0}) {
+    for (double offset : {-2.0, 2.0}) {
+      InclineParams p;
+      p.angle_deg = theta_c + offset;
+      p.azimuth_deg = azimuth;
+      SimSettings s = preset("reference");
+      s.world.disk_friction = true;
+      const StabilityReport r = run_formwork_removal(make_incline(p, mu), s);
+      EXPECT_EQ(r.stable, offset < 0) << "disk, azimuth " << azimuth << "°, θ = " << p.angle_deg << "°: moved " << r.max_displacement;
+    }
+  }
+  InclineParams p;
+  p.angle_deg = theta_c + 2.0;
+  p.azimuth_deg = 45.0;
+  const StabilityReport box = run_formwork_removal(make_incline(p, mu), preset("reference"));
+  EXPECT_TRUE(box.stable) << "box friction at 45°: moved " << box.max_displacement;
+}
+
 TEST(Tilt, TallBlockTipsAtWidthOverHeight) {
   InclineParams p;
   p.angle_deg = 0;
