@@ -26,7 +26,6 @@ Eigen::Vector3d eig(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
 class DiskFrictionSolver : public btSequentialImpulseConstraintSolver {
  public:
   bool disk = false;
-  long long projected = 0;  // friction pairs scaled back onto the disk, all iterations
 
  protected:
   btScalar solveSingleIteration(int iteration, btCollisionObject** bodies, int numBodies, btPersistentManifold** manifoldPtr,
@@ -84,7 +83,6 @@ class DiskFrictionSolver : public btSequentialImpulseConstraintSolver {
             btSolverBody& a2 = m_tmpSolverBodyPool[f2->m_solverBodyIdA];
             btSolverBody& b2 = m_tmpSolverBodyPool[f2->m_solverBodyIdB];
             resolveSingleConstraintRowGeneric(a2, b2, *f2);
-            ++projected;
           }
         }
       }

@@ -22,7 +22,7 @@ struct WorldDef {
   /// (isotropic Coulomb, as the static verdicts) instead of Bullet's square of half-width μ λ_n,
   /// whose corners carry √2 μ λ_n (sim/world.cpp DiskFrictionSolver). Scene key
   /// simulation.friction_model ("box" | "disk").
-  bool disk_friction = false;
+  bool disk_friction = true;
   bool sleeping = false;                     // off for verification runs
   double split_impulse_threshold_m = -1e-3;  // penetration depth that triggers split impulse
   double erp2 = 0.2;

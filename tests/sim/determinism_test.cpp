@@ -31,7 +31,7 @@ TEST(Determinism, SmallArchReleaseHasTheCommittedStateHash) {
   EXPECT_EQ(a.state_hash, b.state_hash) << "two runs in one process differ";
   EXPECT_TRUE(a.stable);
   std::printf("state hash %016" PRIx64 "\n", a.state_hash);
-  EXPECT_EQ(a.state_hash, UINT64_C(0x83e722fda8f5a82c)) << "re-measure only when the simulation changed on purpose";
+  EXPECT_EQ(a.state_hash, UINT64_C(0xd2d4ad30b093dc19)) << "re-measure only when the simulation changed on purpose";
 }
 
 }  // namespace

@@ -73,7 +73,7 @@ TEST(InclineFriction, DiskFrictionSlidesAtTheFrictionAngleInEveryDirection) {
       p.angle_deg = theta_c + offset;
       p.azimuth_deg = azimuth;
       SimSettings s = preset("reference");
-      s.world.disk_friction = true;
+      s.world.disk_friction = true;  // the default
       const StabilityReport r = run_formwork_removal(make_incline(p, mu), s);
       EXPECT_EQ(r.stable, offset < 0) << "disk, azimuth " << azimuth << "°, θ = " << p.angle_deg << "°: moved " << r.max_displacement;
     }
@@ -81,7 +81,9 @@ TEST(InclineFriction, DiskFrictionSlidesAtTheFrictionAngleInEveryDirection) {
   InclineParams p;
   p.angle_deg = theta_c + 2.0;
   p.azimuth_deg = 45.0;
-  const StabilityReport box = run_formwork_removal(make_incline(p, mu), preset("reference"));
+  SimSettings box_settings = preset("reference");
+  box_settings.world.disk_friction = false;
+  const StabilityReport box = run_formwork_removal(make_incline(p, mu), box_settings);
   EXPECT_TRUE(box.stable) << "box friction at 45°: moved " << box.max_displacement;
 }
 
