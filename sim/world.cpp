@@ -77,12 +77,10 @@ class DiskFrictionSolver : public btSequentialImpulseConstraintSolver {
             const btScalar k = radius / btSqrt(len2);
             f1.m_lowerLimit = f1.m_upperLimit = l1 * k;
             f2->m_lowerLimit = f2->m_upperLimit = l2 * k;
-            btSolverBody& a1 = m_tmpSolverBodyPool[f1.m_solverBodyIdA];
-            btSolverBody& b1 = m_tmpSolverBodyPool[f1.m_solverBodyIdB];
-            resolveSingleConstraintRowGeneric(a1, b1, f1);
-            btSolverBody& a2 = m_tmpSolverBodyPool[f2->m_solverBodyIdA];
-            btSolverBody& b2 = m_tmpSolverBodyPool[f2->m_solverBodyIdB];
-            resolveSingleConstraintRowGeneric(a2, b2, *f2);
+            const btScalar r2 = residual2;  // the corrections are not residuals of the sweep
+            row(f1, false);
+            row(*f2, false);
+            residual2 = r2;
           }
         }
       }
