@@ -9,6 +9,10 @@
 // Without --variant one variant "default" (the scene's own settings) runs. --set changes the
 // scene itself (any key, as `masonry run --set`; e.g. blocks.straight_corner_deg=0), for the fit,
 // the blocks and every variant.
+//
+// --contacts T[,T...] FILE.json: in each variant's first run, Bullet's contact points (position,
+// normal, normal and friction force, μ) at the first samples at or after model times T [s]
+// (diagnosis: which joints slide; FILE gets the variant's name before .json).
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -39,12 +43,14 @@ std::vector<std::string> split(const std::string& s, char sep) {
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::cerr << "usage: bench_sim_scenes SCENE OUT.json [--repeats N] [--set KEY=VALUE] ... [--variant NAME KEY=VALUE,...] ...\n";
+    std::cerr << "usage: bench_sim_scenes SCENE OUT.json [--repeats N] [--set KEY=VALUE] ... [--variant NAME KEY=VALUE,...] ... [--contacts T,... FILE.json]\n";
     return 2;
   }
   const std::string scene_path = argv[1], out_path = argv[2];
   int repeats = 1;
   std::vector<std::pair<std::string, std::vector<std::string>>> variants;
+  std::vector<double> contact_times;
+  std::string contacts_path;
   std::vector<std::string> scene_sets;
   for (int i = 3; i < argc; ++i) {
     const std::string a = argv[i];
@@ -52,6 +58,9 @@ int main(int argc, char** argv) {
       scene_sets.push_back(argv[++i]);
     } else if (a == "--repeats" && i + 1 < argc) {
       repeats = std::max(1, std::atoi(argv[++i]));
+    } else if (a == "--contacts" && i + 2 < argc) {
+      for (const auto& t : split(argv[++i], ',')) contact_times.push_back(std::stod(t));
+      contacts_path = argv[++i];
     } else if (a == "--variant" && i + 2 < argc) {
       std::vector<std::string> sets;
       for (const auto& kv : split(argv[i + 2], ',')) sets.push_back("simulation." + kv);
@@ -88,7 +97,61 @@ int main(int argc, char** argv) {
         q.quiet = true;
         const auto t0 = std::chrono::steady_clock::now();
         const double c0 = cpu_s();
+        // raw contacts per requested time: body index -> (block or support of the assembly)
+        struct Dump {
+          double t;
+          std::string stage;
+          std::vector<sim::World::Contact> contacts;
+          std::vector<int> block_of, support_of;  // by body index, -1 otherwise
+          double scale = 1;
+        };
+        std::vector<Dump> dumps;
+        size_t next = 0;
+        if (r == 0 && !contact_times.empty())
+          spec.settings.observer = [&](const sim::SimSettings::Observation& o) {
+            if (next >= contact_times.size() || o.model_time_s < contact_times[next]) return;
+            Dump d{o.model_time_s, o.stage, o.world.contacts(), {}, {}, o.scale};
+            d.block_of.assign(size_t(o.world.num_bodies()), -1);
+            d.support_of.assign(size_t(o.world.num_bodies()), -1);
+            for (size_t b = 0; b < o.blocks.size(); ++b) d.block_of[o.blocks[b].index] = int(b);
+            for (size_t k = 0; k < o.supports.size(); ++k) d.support_of[o.supports[k].index] = int(k);
+            dumps.push_back(std::move(d));
+            while (next < contact_times.size() && o.model_time_s >= contact_times[next]) ++next;
+          };
+        else
+          spec.settings.observer = nullptr;
         const pipeline::GeneratedSimulation g = pipeline::run_generated_simulation(fit.scene, blocks, spec, q);
+        if (!dumps.empty()) {
+          const auto& as = g.assembly.assembly;
+          auto body = [&](const Dump& d, sim::BodyId id) -> Json {
+            if (!id.valid()) return "ground";
+            if (d.block_of[id.index] >= 0) return {{"block", as.block_id(size_t(d.block_of[id.index]))}};
+            if (d.support_of[id.index] >= 0)
+              return {{"support", d.support_of[id.index]}, {"model_block", as.support_id(size_t(d.support_of[id.index]))}};
+            return "other";
+          };
+          auto vec = [](const Eigen::Vector3d& v, double k) { return Json::array({v.x() * k, v.y() * k, v.z() * k}); };
+          Json out = Json::array();
+          for (const auto& d : dumps) {
+            const double len = 1 / d.scale, force = 1 / (d.scale * d.scale * d.scale);
+            Json cs = Json::array();
+            for (const auto& c : d.contacts)
+              cs.push_back({{"a", body(d, c.a)},
+                            {"b", body(d, c.b)},
+                            {"point_on_b", vec(c.point_on_b, len)},
+                            {"normal_on_b", vec(c.normal_on_b, 1)},
+                            {"distance_m", c.distance_m * len},
+                            {"normal_N", c.normal_N * force},
+                            {"friction_N", vec(c.friction_N, force)},
+                            {"mu", c.friction_coefficient}});
+            out.push_back({{"model_time_s", d.t}, {"stage", d.stage}, {"contacts", cs}});
+          }
+          std::string path = contacts_path;
+          const auto dot = path.rfind(".json");
+          path = (dot == std::string::npos ? path : path.substr(0, dot)) + "_" + name + ".json";
+          std::ofstream(path) << out.dump(1) << "\n";
+          std::cerr << "[bench_sim_scenes] wrote " << path << "\n";
+        }
         cpu.push_back(cpu_s() - c0);
         wall.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
         row = {{"variant", name},

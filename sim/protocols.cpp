@@ -94,7 +94,7 @@ void check_overlaps(const Assembly& a) {
 // A scaled copy of the assembly in a world, with bookkeeping for the verdicts.
 struct Scene {
   World world;
-  std::vector<BodyId> blocks, formwork;
+  std::vector<BodyId> blocks, formwork, supports;
   std::vector<Eigen::Vector3d> formwork_dir;
   std::vector<Eigen::Vector3d> x0;   // initial centroids (scaled)
   double L = 1.0;                    // characteristic length (scaled)
@@ -130,7 +130,7 @@ struct Scene {
       }
     };
     for (size_t k = 0; k < a.supports.size(); ++k) {
-      add(a.supports[k], BodyKind::Static, support_name(a, k));
+      supports.push_back(add(a.supports[k], BodyKind::Static, support_name(a, k)));
       lowest_support = std::min(lowest_support, scale * a.supports[k].vertices.col(2).minCoeff());
     }
     for (size_t f = 0; f < a.formwork.size(); ++f) {
@@ -204,6 +204,8 @@ double run_for(Scene& sc, const SimSettings& s, double seconds, Recording* rec, 
     each(i * dt);
     sc.world.step();
     if (rec && (i % every == 0)) sc.record(rec);
+    if (s.observer && (i % every == 0))
+      s.observer({sc.world, sc.blocks, sc.supports, sc.scale, sc.stage, sc.world.time_s() * sc.time_unit});
     if (s.progress && (i + 1) % per_second == 0) s.progress(sc.stage, sc.world.time_s(), std::max(sc.load_factor, sc.tilt_factor), sc.max_disp() / sc.L);
     if (stop()) return (i + 1) * dt;
   }

@@ -15,7 +15,10 @@ struct SimSettings {
   std::string preset = "screening";
   WorldDef world;                          // time step, iterations, margins, friction rows, ...
   double gravity_ramp_s = 2.0;             // gravity 0 -> g (smoothstep) with blocks on formwork
-  double ramp_damping = 5.0;               // [1/s] linear and angular damping during the ramp only
+  double ramp_damping = 5.0;               // Bullet's linear and angular damping d during the ramp only:
+                                           // velocities × (1 − d)^dt per step, d clamped to [0, 1] by
+                                           // Bullet, so 5 zeroes every velocity at every step (a
+                                           // sequence of velocity solves from rest; notes/bullet-module.md)
   double formwork_strike = 0.02;           // formwork moved away by this x L ...
   double formwork_lower_s = 0.0;           // ... over this time (0: removed instantly, the default:
                                            // a slow strike let arches follow the wedges, see notes)
@@ -58,6 +61,18 @@ struct SimSettings {
   /// load or tilt factor applied now and the largest block displacement over the characteristic
   /// length (progress lines on stderr); may be empty.
   std::function<void(const char* stage, double simulated_s, double factor, double max_displacement)> progress;
+  /// Called at the sample rate (recorded or not) after the step, for diagnosis: the world (in
+  /// the simulation's scale: lengths × scale, forces × scale³), the bodies of the assembly's
+  /// blocks and supports (same order as the assembly), the stage and the model time [s].
+  struct Observation {
+    const World& world;
+    const std::vector<BodyId>& blocks;
+    const std::vector<BodyId>& supports;
+    double scale;
+    const char* stage;
+    double model_time_s;
+  };
+  std::function<void(const Observation&)> observer;
 };
 
 /// "screening" (480 Hz, 30 iterations, 2 s ramp; the cheapest setting inside both arch goals,

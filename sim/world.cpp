@@ -128,6 +128,7 @@ struct World::Impl {
     for (auto& b : extra_bodies) world.removeRigidBody(b.get());
   }
   BodyId push(Body&& b) {
+    b.body->setUserIndex(static_cast<int>(bodies.size()));  // World::contacts names bodies by it
     world.addRigidBody(b.body.get());
     bodies.push_back(std::move(b));
     return BodyId{static_cast<std::uint32_t>(bodies.size() - 1)};
@@ -350,6 +351,35 @@ double World::kinetic_energy() const {
 
 double World::time_s() const { return impl_->time; }
 int World::num_bodies() const { return static_cast<int>(impl_->bodies.size()); }
+
+std::vector<World::Contact> World::contacts() const {
+  std::vector<Contact> out;
+  auto& d = const_cast<btCollisionDispatcher&>(impl_->dispatcher);
+  const double dt = impl_->def.time_step_s;
+  auto id = [](const btCollisionObject* o) {
+    BodyId b;
+    if (o->getUserIndex() >= 0) b.index = static_cast<std::uint32_t>(o->getUserIndex());
+    return b;
+  };
+  for (int m = 0; m < d.getNumManifolds(); ++m) {
+    const btPersistentManifold* pm = d.getManifoldByIndexInternal(m);
+    for (int k = 0; k < pm->getNumContacts(); ++k) {
+      const btManifoldPoint& cp = pm->getContactPoint(k);
+      Contact c;
+      c.a = id(pm->getBody0());
+      c.b = id(pm->getBody1());
+      c.point_on_b = eig(cp.getPositionWorldOnB());
+      c.normal_on_b = eig(cp.m_normalWorldOnB);
+      c.distance_m = cp.getDistance();
+      c.normal_N = cp.getAppliedImpulse() / dt;
+      c.friction_N = (eig(cp.m_lateralFrictionDir1) * cp.m_appliedImpulseLateral1 +
+                      eig(cp.m_lateralFrictionDir2) * cp.m_appliedImpulseLateral2) / dt;
+      c.friction_coefficient = cp.m_combinedFriction;
+      out.push_back(c);
+    }
+  }
+  return out;
+}
 
 std::uint64_t World::state_hash() const {
   std::uint64_t h = 1469598103934665603ull;  // FNV-1a over the raw doubles

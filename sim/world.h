@@ -103,6 +103,20 @@ class World {
   /// Hash of all dynamic body states (bitwise), for determinism checks.
   std::uint64_t state_hash() const;
 
+  /// One contact point of the last step, as Bullet's solver left it (diagnosis: which joints
+  /// slide, how the normal force spreads). Forces are the step's impulses over the time step.
+  struct Contact {
+    BodyId a, b;                            ///< invalid: a body not added by add_block (the ground)
+    Eigen::Vector3d point_on_b = Eigen::Vector3d::Zero();  ///< [m], world
+    Eigen::Vector3d normal_on_b = Eigen::Vector3d::Zero(); ///< unit, from b toward a
+    double distance_m = 0.0;                ///< < 0: penetration
+    double normal_N = 0.0;                  ///< on a along normal_on_b
+    Eigen::Vector3d friction_N = Eigen::Vector3d::Zero();  ///< on a, tangential (both rows)
+    double friction_coefficient = 0.0;      ///< the pair's combined μ
+  };
+  /// Every contact point of every manifold (pairs whose bodies touch or nearly touch).
+  std::vector<Contact> contacts() const;
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;

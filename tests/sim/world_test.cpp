@@ -1,6 +1,8 @@
 // Bullet world foundation: double precision, free fall against the analytic law, rest on ground,
-// determinism.
+// determinism, contact forces against statics.
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "sim/world.h"
 
@@ -40,6 +42,41 @@ TEST(World, Deterministic) {
     return w.state_hash();
   };
   EXPECT_EQ(run(), run());
+}
+
+TEST(World, ContactForcesOfABlockOnASlopeBalanceItsWeight) {
+  // A 0.2 m cube on a slab, gravity tilted by 20° (a slope below the friction angle of μ 0.8,
+  // 38.7°): at rest the contact points carry the weight, m g cos θ normal and m g sin θ as
+  // friction, every point inside its disk μ λ_n.
+  const double theta = 20 * M_PI / 180, mu = 0.8;
+  WorldDef def;
+  def.gravity = 9.81 * Eigen::Vector3d(std::sin(theta), 0, -std::cos(theta));
+  World w(def);
+  const BodyId slab = w.add_block(gen::box_block({-1, -1, -0.1}, {1, 1, 0}), BodyKind::Static, 2000, mu);
+  const BodyId cube = w.add_block(gen::box_block({-0.1, -0.1, 0}, {0.1, 0.1, 0.2}), BodyKind::Dynamic, 2000, mu);
+  w.step(480);
+  const double mg = w.mass(cube) * 9.81;
+  ASSERT_NEAR(w.mass(cube), 16.0, 1e-9);
+  EXPECT_LT(w.state(cube).linear_velocity.norm(), 1e-6) << "the cube sticks";
+  Eigen::Vector3d total = Eigen::Vector3d::Zero();
+  double normal = 0, friction_along_slope = 0;
+  int points = 0;
+  for (const World::Contact& c : w.contacts()) {
+    const bool cube_is_a = c.a.index == cube.index;
+    ASSERT_TRUE((cube_is_a && c.b.index == slab.index) || (c.a.index == slab.index && c.b.index == cube.index));
+    const double sign = cube_is_a ? 1 : -1;  // the forces are on a
+    total += sign * (c.normal_N * c.normal_on_b + c.friction_N);
+    normal += c.normal_N;
+    friction_along_slope += sign * c.friction_N.x();
+    EXPECT_NEAR(c.friction_N.dot(c.normal_on_b), 0, 1e-9 * mg);
+    EXPECT_LE(c.friction_N.norm(), mu * c.normal_N * (1 + 1e-9) + 1e-12);
+    EXPECT_NEAR(c.friction_coefficient, mu, 1e-12);
+    ++points;
+  }
+  EXPECT_GE(points, 3);
+  EXPECT_NEAR(normal, mg * std::cos(theta), 1e-3 * mg);
+  EXPECT_NEAR(friction_along_slope, -mg * std::sin(theta), 1e-3 * mg);
+  EXPECT_NEAR((total + w.mass(cube) * def.gravity).norm(), 0, 1e-3 * mg) << "contact forces balance the weight";
 }
 
 }  // namespace
