@@ -188,6 +188,7 @@ Json tessellation_report(const BlocksStage& b) {
               {"coloring_conflicts", m.coloring_conflicts},
               {"removals_skipped", m.conflicts_kept},
               {"completion_merges", m.completion_merges},
+              {"min_width_over_median", m.min_width_over_median},
               {"small_merges", m.small_merges},
               {"max_sliding_chain_blocks", m.max_sliding_chain},
               {"max_sliding_chain_quads", m.max_sliding_chain_quads},

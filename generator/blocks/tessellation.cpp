@@ -246,6 +246,12 @@ void count_blocks(TessellationMetrics& m, const std::vector<std::vector<int>>& b
     m.interior_area_max_over_median = areas.back() / median;
     m.interior_area_min_over_median = areas.front() / median;
   }
+  std::vector<double> widths;
+  for (const auto& f : blocks) widths.push_back(plan_width(points, f));
+  if (!widths.empty()) {
+    std::sort(widths.begin(), widths.end());
+    m.min_width_over_median = widths.front() / widths[widths.size() / 2];
+  }
 }
 
 }  // namespace

@@ -38,6 +38,8 @@ struct TessellationMetrics {
   int coloring_conflicts = 0;   ///< G edges joining two nodes of the same colour (odd cycles)
   int conflicts_kept = 0;       ///< removals skipped (boundary edge, or a face would not stay simple)
   int completion_merges = 0;    ///< pairs of single quads merged past the colouring (StaggerResult::completed)
+  /// Narrowest block in plan (polygons.h plan_width: 2 × area / diameter) over the median width.
+  double min_width_over_median = 0.0;
   int small_merges = 0;         ///< blocks below TessellationOptions::small_block_fraction × the median area merged into a neighbour
   int max_sliding_chain = 0;    ///< longest straight head-joint chain from an open edge, in blocks
   int chain_breaks = 0;         ///< blocks merged to break chains the 2-colouring left
