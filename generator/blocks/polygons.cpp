@@ -78,94 +78,8 @@ bool convex_in_plan(const Eigen::MatrixX3d& points, const std::vector<int>& loop
   return true;
 }
 
-namespace {
-
-// Plan geometry of polygons given as ids into `points` (counter-clockwise).
-struct PlanPolygon {
-  const Eigen::MatrixX3d& points;
-  double sin_tol;
-  Eigen::Vector2d at(int v) const { return points.row(v).head<2>().transpose(); }
-  static double cross(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
-    return (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
-  }
-  // corner k turns clockwise by more than the tolerance (as convex_in_plan)
-  bool reflex(const std::vector<int>& p, size_t k) const {
-    const size_t n = p.size();
-    const Eigen::Vector2d u = at(p[k]) - at(p[(k + n - 1) % n]), w = at(p[(k + 1) % n]) - at(p[k]);
-    return u.x() * w.y() - u.y() * w.x() < -sin_tol * u.norm() * w.norm();
-  }
-  // segment p[i]–p[j] runs inside the polygon: inside the corner cones at both ends, crossing
-  // no edge and passing through no other corner
-  bool diagonal(const std::vector<int>& p, size_t i, size_t j) const {
-    const size_t n = p.size();
-    auto in_cone = [&](size_t a, size_t b) {
-      const Eigen::Vector2d A = at(p[a]), B = at(p[b]), A0 = at(p[(a + n - 1) % n]), A1 = at(p[(a + 1) % n]);
-      if (cross(A0, A, A1) >= 0) return cross(A, B, A0) > 0 && cross(B, A, A1) > 0;  // convex corner
-      return !(cross(A, B, A1) >= 0 && cross(B, A, A0) >= 0);
-    };
-    if (!in_cone(i, j) || !in_cone(j, i)) return false;
-    const Eigen::Vector2d A = at(p[i]), B = at(p[j]);
-    const double eps = 1e-12 * (B - A).squaredNorm();
-    auto on_diagonal = [&](const Eigen::Vector2d& q, double d) {
-      return std::abs(d) <= eps && (q - A).dot(B - A) > 0 && (q - B).dot(A - B) > 0;
-    };
-    for (size_t k = 0; k < n; ++k) {
-      const size_t l = (k + 1) % n;
-      if (k == i || k == j || l == i || l == j) continue;
-      const Eigen::Vector2d C = at(p[k]), D = at(p[l]);
-      const double d1 = cross(A, B, C), d2 = cross(A, B, D), d3 = cross(C, D, A), d4 = cross(C, D, B);
-      if (((d1 > eps && d2 < -eps) || (d1 < -eps && d2 > eps)) && ((d3 > eps && d4 < -eps) || (d3 < -eps && d4 > eps)))
-        return false;
-      if (on_diagonal(C, d1) || on_diagonal(D, d2)) return false;
-    }
-    return true;
-  }
-};
-
-struct Split {
-  std::vector<std::vector<int>> pieces;
-  double min_width = 0;
-  double score() const { return pieces.empty() ? -1 : min_width / std::sqrt(double(pieces.size())); }
-};
-
-// Every convex decomposition without new corners cuts each reflex corner by a diagonal, so the
-// diagonals at the first reflex corner, recursively, reach all of them.
-Split best_split(const PlanPolygon& g, const std::vector<int>& p, int depth) {
-  size_t r = p.size();
-  for (size_t k = 0; k < p.size() && r == p.size(); ++k)
-    if (g.reflex(p, k)) r = k;
-  if (r == p.size()) return {{p}, plan_width(g.points, p)};
-  Split best;
-  constexpr int kMaxDepth = 8;  // reflex corners cut in one chain of splits
-  if (depth >= kMaxDepth) return best;
-  const size_t n = p.size();
-  for (size_t d = 2; d + 1 < n; ++d) {
-    const size_t j = (r + d) % n;
-    if (!g.diagonal(p, r, j)) continue;
-    std::vector<int> a, b;
-    for (size_t k = r;; k = (k + 1) % n) {
-      a.push_back(p[k]);
-      if (k == j) break;
-    }
-    for (size_t k = j;; k = (k + 1) % n) {
-      b.push_back(p[k]);
-      if (k == r) break;
-    }
-    Split sa = best_split(g, a, depth + 1);
-    if (sa.pieces.empty()) continue;
-    Split sb = best_split(g, b, depth + 1);
-    if (sb.pieces.empty()) continue;
-    Split s{std::move(sa.pieces), std::min(sa.min_width, sb.min_width)};
-    for (auto& q : sb.pieces) s.pieces.push_back(std::move(q));
-    if (s.score() > best.score()) best = std::move(s);
-  }
-  return best;
-}
-
-// Ear clipping, then Hertel–Mehlhorn merging while the union stays convex: the split of
-// polygons too large for the search.
-std::vector<std::vector<int>> hertel_mehlhorn(const Eigen::MatrixX3d& points, const std::vector<int>& polygon,
-                                              double tolerance_deg) {
+std::vector<std::vector<int>> convex_pieces(const Eigen::MatrixX3d& points, const std::vector<int>& polygon,
+                                            double tolerance_deg) {
   std::vector<Eigen::Vector2d> plan;
   for (int v : polygon) plan.push_back(points.row(v).head<2>().transpose());
   std::vector<std::vector<int>> parts;
@@ -191,8 +105,6 @@ std::vector<std::vector<int>> hertel_mehlhorn(const Eigen::MatrixX3d& points, co
   return parts;
 }
 
-}  // namespace
-
 double plan_width(const Eigen::MatrixX3d& points, const std::vector<int>& loop) {
   double twice_area = 0, diameter = 0;
   for (size_t k = 0; k < loop.size(); ++k) {
@@ -201,16 +113,6 @@ double plan_width(const Eigen::MatrixX3d& points, const std::vector<int>& loop) 
     for (size_t l = k + 1; l < loop.size(); ++l) diameter = std::max(diameter, (points.row(loop[l]).head<2>() - a.transpose()).norm());
   }
   return diameter > 0 ? std::abs(twice_area) / diameter : 0.0;
-}
-
-std::vector<std::vector<int>> convex_pieces(const Eigen::MatrixX3d& points, const std::vector<int>& polygon,
-                                            double tolerance_deg, ConvexSplit method) {
-  if (method == ConvexSplit::Widest && polygon.size() <= kMaxSearchedPolygon) {
-    const PlanPolygon g{points, std::sin(tolerance_deg * M_PI / 180.0)};
-    Split s = best_split(g, polygon, 0);
-    if (!s.pieces.empty()) return std::move(s.pieces);
-  }
-  return hertel_mehlhorn(points, polygon, tolerance_deg);
 }
 
 int split_nonconvex(std::vector<std::vector<int>>& polygons, const Eigen::MatrixX3d& points, double tolerance_deg) {

@@ -45,23 +45,10 @@ bool convex_in_plan(const Eigen::MatrixX3d& points, const std::vector<int>& loop
 /// about the short side of a rectangle, ~0 for a sliver.
 double plan_width(const Eigen::MatrixX3d& points, const std::vector<int>& loop);
 
-enum class ConvexSplit {
-  /// Of every decomposition along diagonals between the polygon's own corners (a search over
-  /// the diagonals at its reflex corners; polygons up to kMaxSearchedPolygon corners, else
-  /// HertelMehlhorn), the one with the largest min plan_width / √(pieces): no sliver is cut off
-  /// where a fatter cut exists.
-  Widest,
-  /// Ear clipping (largest ears first), then Hertel–Mehlhorn merging of adjacent pieces while
-  /// the union stays convex. It cut Jerónimos' 931 (a corner reflex by 10.4°, next to one
-  /// reflex by 8.7° the other way) into a hexagon and a triangle 5 mm wide in plan (0.4 mm at
-  /// the extrados, 6 g, among blocks ~175 mm wide).
-  HertelMehlhorn,
-};
-constexpr size_t kMaxSearchedPolygon = 16;
-
-/// Convex pieces (in plan, within `tolerance_deg`) of a polygon that is not convex in plan.
+/// Convex pieces (in plan, within `tolerance_deg`) of a polygon that is not convex in plan:
+/// ear clipping, then Hertel–Mehlhorn merging of adjacent pieces while the union stays convex.
 std::vector<std::vector<int>> convex_pieces(const Eigen::MatrixX3d& points, const std::vector<int>& polygon,
-                                            double tolerance_deg, ConvexSplit method = ConvexSplit::Widest);
+                                            double tolerance_deg);
 
 /// Replaces every polygon of `polygons` that is not convex in plan by its convex_pieces (in
 /// place, pieces where the polygon was). Returns the number of polygons split.

@@ -115,43 +115,15 @@ TEST(Polygons, LShapeIsClippedAndSplitIntoConvexPieces) {
 }
 
 TEST(Polygons, ConvexSplitCutsTheLAlongItsOnlyTwoPieceDiagonal) {
-  // Either split: the L's only convex 2-piece split without new vertices is the diagonal from the reflex
+  // The L's only convex 2-piece split without new vertices is the diagonal from the reflex
   // corner (1, 1) to (0, 0): two quads of area 1.5 and diameter √5, width 3 / √5.
   const Eigen::MatrixX3d P = plan_points({{0, 0}, {2, 0}, {2, 1}, {1, 1}, {1, 2}, {0, 2}});
-  for (ConvexSplit method : {ConvexSplit::Widest, ConvexSplit::HertelMehlhorn}) {
-    const auto pieces = convex_pieces(P, {0, 1, 2, 3, 4, 5}, 10.0, method);
-    ASSERT_EQ(pieces.size(), 2u);
-    for (const auto& q : pieces) {
-      EXPECT_NEAR(plan_area(P, q), 1.5, 1e-14);
-      EXPECT_NEAR(plan_width(P, q), 3 / std::sqrt(5.0), 1e-12);
-    }
+  const auto pieces = convex_pieces(P, {0, 1, 2, 3, 4, 5}, 10.0);
+  ASSERT_EQ(pieces.size(), 2u);
+  for (const auto& q : pieces) {
+    EXPECT_NEAR(plan_area(P, q), 1.5, 1e-14);
+    EXPECT_NEAR(plan_width(P, q), 3 / std::sqrt(5.0), 1e-12);
   }
-}
-
-TEST(Polygons, ConvexSplitCutsNoSliverOffJeronimosBlock931) {
-  // Jerónimos' block 931 before the split (at 4f3e281; plan coordinates of the pattern [m]):
-  // corner 6 turns clockwise by 10.4° (just past the 10° tolerance), corner 5 counter-clockwise
-  // by 8.7°. Ear clipping + Hertel–Mehlhorn cut the cap (4, 5, 6) off: a triangle 5 mm wide.
-  // Two fat pieces exist (e.g. along the diagonal 6–2); the widest split must find one.
-  const Eigen::MatrixX3d P = plan_points({{1.662681, 0.616768}, {1.762734, 0.632326}, {1.773312, 0.759482},
-                                          {1.777990, 0.915180}, {1.688510, 0.942193}, {1.681657, 0.880995},
-                                          {1.684731, 0.806374}, {1.672818, 0.721773}});
-  const std::vector<int> loop = {0, 1, 2, 3, 4, 5, 6, 7};
-  ASSERT_FALSE(convex_in_plan(P, loop, 10.0));
-  auto thinnest = [&](const std::vector<std::vector<int>>& pieces) {
-    double w = INFINITY, area = 0;
-    for (const auto& q : pieces) {
-      EXPECT_TRUE(convex_in_plan(P, q, 10.0));
-      w = std::min(w, plan_width(P, q));
-      area += plan_area(P, q);
-    }
-    EXPECT_NEAR(area, plan_area(P, loop), 1e-15);
-    return w;
-  };
-  EXPECT_LT(thinnest(convex_pieces(P, loop, 10.0, ConvexSplit::HertelMehlhorn)), 0.006) << "the old split's sliver";
-  const auto pieces = convex_pieces(P, loop, 10.0);
-  EXPECT_EQ(pieces.size(), 2u);
-  EXPECT_GT(thinnest(pieces), 0.05);
 }
 
 TEST(Polygons, ConvexSplitOfRandomStarPolygonsTilesThemWithConvexPieces) {
@@ -184,6 +156,14 @@ TEST(Polygons, ConvexSplitOfRandomStarPolygonsTilesThemWithConvexPieces) {
     EXPECT_NEAR(area, plan_area(P, loop), 1e-12) << "trial " << trial;
   }
   EXPECT_GT(split, 200);
+}
+
+TEST(Polygons, PlanWidthIsTwiceTheAreaOverTheDiameter) {
+  // 2 x 1 rectangle: area 2, diagonal √5; a cap triangle of height h on a base of 2: h.
+  const Eigen::MatrixX3d P = plan_points({{0, 0}, {2, 0}, {2, 1}, {0, 1}, {1, 1.004}});
+  EXPECT_NEAR(plan_width(P, {0, 1, 2, 3}), 4 / std::sqrt(5.0), 1e-14);
+  EXPECT_NEAR(plan_width(P, {3, 2, 4}), 0.004, 1e-12);
+  EXPECT_NEAR(plan_width(P, {3, 4, 2}), 0.004, 1e-12) << "either orientation";
 }
 
 // --- Q on S ----------------------------------------------------------------------------------
