@@ -97,47 +97,48 @@ int main(int argc, char** argv) {
         q.quiet = true;
         const auto t0 = std::chrono::steady_clock::now();
         const double c0 = cpu_s();
-        // raw contacts per requested time: body index -> (block or support of the assembly)
+        // raw contacts per requested time; bodies named by the assembly (the same for every dump)
         struct Dump {
           double t;
           std::string stage;
           std::vector<sim::World::Contact> contacts;
-          std::vector<int> block_of, support_of;  // by body index, -1 otherwise
-          double scale = 1;
         };
         std::vector<Dump> dumps;
+        std::vector<int> block_of, support_of;  // by body index, -1 otherwise
+        double scale = 1;
         size_t next = 0;
+        spec.settings.observer = nullptr;
         if (r == 0 && !contact_times.empty())
           spec.settings.observer = [&](const sim::SimSettings::Observation& o) {
             if (next >= contact_times.size() || o.model_time_s < contact_times[next]) return;
-            Dump d{o.model_time_s, o.stage, o.world.contacts(), {}, {}, o.scale};
-            d.block_of.assign(size_t(o.world.num_bodies()), -1);
-            d.support_of.assign(size_t(o.world.num_bodies()), -1);
-            for (size_t b = 0; b < o.blocks.size(); ++b) d.block_of[o.blocks[b].index] = int(b);
-            for (size_t k = 0; k < o.supports.size(); ++k) d.support_of[o.supports[k].index] = int(k);
-            dumps.push_back(std::move(d));
+            if (block_of.empty()) {
+              block_of.assign(size_t(o.world.num_bodies()), -1);
+              support_of.assign(size_t(o.world.num_bodies()), -1);
+              for (size_t b = 0; b < o.blocks.size(); ++b) block_of[o.blocks[b].index] = int(b);
+              for (size_t k = 0; k < o.supports.size(); ++k) support_of[o.supports[k].index] = int(k);
+              scale = o.scale;
+            }
+            dumps.push_back({o.model_time_s, o.stage, o.world.contacts()});
             while (next < contact_times.size() && o.model_time_s >= contact_times[next]) ++next;
           };
-        else
-          spec.settings.observer = nullptr;
         const pipeline::GeneratedSimulation g = pipeline::run_generated_simulation(fit.scene, blocks, spec, q);
         if (!dumps.empty()) {
           const auto& as = g.assembly.assembly;
-          auto body = [&](const Dump& d, sim::BodyId id) -> Json {
+          auto body = [&](sim::BodyId id) -> Json {
             if (!id.valid()) return "ground";
-            if (d.block_of[id.index] >= 0) return {{"block", as.block_id(size_t(d.block_of[id.index]))}};
-            if (d.support_of[id.index] >= 0)
-              return {{"support", d.support_of[id.index]}, {"model_block", as.support_id(size_t(d.support_of[id.index]))}};
+            if (block_of[id.index] >= 0) return {{"block", as.block_id(size_t(block_of[id.index]))}};
+            if (support_of[id.index] >= 0)
+              return {{"support", support_of[id.index]}, {"model_block", as.support_id(size_t(support_of[id.index]))}};
             return "other";
           };
           auto vec = [](const Eigen::Vector3d& v, double k) { return Json::array({v.x() * k, v.y() * k, v.z() * k}); };
+          const double len = 1 / scale, force = 1 / (scale * scale * scale);  // model units
           Json out = Json::array();
           for (const auto& d : dumps) {
-            const double len = 1 / d.scale, force = 1 / (d.scale * d.scale * d.scale);
             Json cs = Json::array();
             for (const auto& c : d.contacts)
-              cs.push_back({{"a", body(d, c.a)},
-                            {"b", body(d, c.b)},
+              cs.push_back({{"a", body(c.a)},
+                            {"b", body(c.b)},
                             {"point_on_b", vec(c.point_on_b, len)},
                             {"normal_on_b", vec(c.normal_on_b, 1)},
                             {"distance_m", c.distance_m * len},

@@ -354,7 +354,7 @@ int World::num_bodies() const { return static_cast<int>(impl_->bodies.size()); }
 
 std::vector<World::Contact> World::contacts() const {
   std::vector<Contact> out;
-  auto& d = const_cast<btCollisionDispatcher&>(impl_->dispatcher);
+  const btCollisionDispatcher& d = impl_->dispatcher;
   const double dt = impl_->def.time_step_s;
   auto id = [](const btCollisionObject* o) {
     BodyId b;
