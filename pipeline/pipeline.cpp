@@ -391,11 +391,14 @@ GeneratedStatic run_generated_static(const gen::Scene& sc, const BlocksStage& b,
     // friction margin: the smallest μ at which the contact model still stands under self-weight
     // (bisection, 7 steps: to μ/128), with the blocks that move first just below it
     if (g.contact.stands && a.friction > 0) {
+      const auto tm = std::chrono::steady_clock::now();
       gen::BlockAssembly low = a;
       double lo = 0, hi = a.friction;
       for (int k = 0; k < 7; ++k) {
         low.friction = 0.5 * (lo + hi);
         const verify::ContactResult c = verify::solve_contact(low, g.interfaces, verify::LoadPattern::None);
+        ro.log("contact: friction margin " + std::to_string(k + 1) + "/7: μ " + fmt(low.friction) + (c.stands ? " stands" : " falls") +
+               " (" + std::to_string(c.newton_iterations) + " Newton steps, " + fmt(c.solve_s) + " s)");
         if (c.stands) {
           hi = low.friction;
         } else {
@@ -404,6 +407,7 @@ GeneratedStatic run_generated_static(const gen::Scene& sc, const BlocksStage& b,
         }
       }
       g.min_friction = hi;
+      g.friction_margin_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - tm).count();
       ro.log("contact: stands down to friction " + fmt(hi) + " (falls at " + fmt(lo) + ")");
     }
     // assembly block ids → shell block ids

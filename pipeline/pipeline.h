@@ -152,6 +152,7 @@ struct GeneratedStatic {
   /// first just below it.
   double min_friction = -1.0;
   std::vector<int> friction_margin_blocks;
+  double friction_margin_s = 0.0;        ///< wall time of that search (7 gravity ramps of the contact model)
   /// Empty, or why the verdicts could not run (e.g. non-planar joints with planar_joints off).
   std::string error;
   /// The contact model stood with gravity reversed: its verdicts are not to be trusted.

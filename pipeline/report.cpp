@@ -193,6 +193,8 @@ Json tessellation_report(const BlocksStage& b) {
               {"max_sliding_chain_blocks", m.max_sliding_chain},
               {"max_sliding_chain_quads", m.max_sliding_chain_quads},
               {"chain_breaks", m.chain_breaks},
+              {"reflex_corners_moved", m.reflex_corners_moved},
+              {"bent_joints_straightened", m.bent_joints_straightened},
               {"nonconvex_split", m.nonconvex_split},
               {"non_convex_blocks", m.non_convex_blocks},
               {"invalid_solids", m.invalid_solids},
@@ -278,6 +280,7 @@ Json static_report(const GeneratedStatic& st) {
           {"contact", contact_json(st.contact)},
           {"min_friction", st.min_friction >= 0 ? Json(st.min_friction) : Json(nullptr)},
           {"friction_margin_blocks", st.friction_margin_blocks},
+          {"min_friction_time_s", st.friction_margin_s},
           {"contact_reversed_gravity", contact_json(st.contact_reversed)},
           {"sanity", st.sanity_failed ? "failed: the contact verdict stands with gravity reversed" : "ok"},
           {"time_s", st.time_s}};

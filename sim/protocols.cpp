@@ -155,9 +155,12 @@ struct Scene {
       weight += world.mass(blocks.back()) * g;
     }
   }
-  static WorldDef make_def(const Assembly&, const SimSettings& s) {
+  static WorldDef make_def(const Assembly& a, const SimSettings& s) {
     WorldDef d = s.world;
     d.gravity = Eigen::Vector3d::Zero();  // ramped by the protocol
+    // the normalised world has L = 1 m: k = k̂ ρ g L² with L = 1
+    d.contact_stiffness = s.contact_stiffness * a.density_kg_m3 * -s.world.gravity.z();
+    d.contact_damping_ratio = s.contact_damping_ratio;
     return d;
   }
   gen::Block scaled(gen::Block b) const {

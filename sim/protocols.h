@@ -49,6 +49,11 @@ struct SimSettings {
                                            // sequence goes on (loads held) until every block rests
                                            // or is 3 L away, or this time is up, so the recording
                                            // shows the collapse; every verdict is taken before it
+  /// Compliant contacts: per-body contact stiffness k = contact_stiffness × ρ g L² [N/m]
+  /// (dimensionless; 0: rigid contacts, the default), damping ratio contact_damping_ratio
+  /// (WorldDef::contact_stiffness). Scene keys simulation.contact_stiffness, .contact_damping.
+  double contact_stiffness = 0.0;
+  double contact_damping_ratio = 1.0;
   double convex_tolerance = 0.5;           // blocks are simulated as their convex hulls; blocks whose
                                            // concavity (max depth of a vertex outside a face plane
                                            // over the block size) exceeds this are rejected. Shell

@@ -142,6 +142,8 @@ struct World::Impl {
 World::World(const WorldDef& def) : impl_(std::make_unique<Impl>()) {
   if (!(def.time_step_s > 0)) throw InvalidInput("time step must be > 0");
   if (def.solver_iterations < 1) throw InvalidInput("solver iterations must be >= 1");
+  if (!(def.contact_stiffness >= 0)) throw InvalidInput("contact stiffness must be >= 0");
+  if (!(def.contact_damping_ratio >= 0)) throw InvalidInput("contact damping ratio must be >= 0");
   impl_->def = def;
   auto& w = impl_->world;
   w.setGravity(bt(def.gravity));
@@ -227,6 +229,8 @@ BodyId World::add_block(const gen::Block& block, const std::vector<gen::Block>& 
   if (kind == BodyKind::Kinematic) flags |= btCollisionObject::CF_KINEMATIC_OBJECT;
   if (kind == BodyKind::Static) flags |= btCollisionObject::CF_STATIC_OBJECT;
   b.body->setCollisionFlags(flags);
+  if (const double k = impl_->def.contact_stiffness; k > 0)  // sets CF_HAS_CONTACT_STIFFNESS_DAMPING
+    b.body->setContactStiffnessAndDamping(k, 2.0 * impl_->def.contact_damping_ratio * std::sqrt(k * mass));
   if (kind != BodyKind::Static && !impl_->def.sleeping) b.body->setActivationState(DISABLE_DEACTIVATION);
   if (impl_->def.sleeping) b.body->setSleepingThresholds(impl_->def.sleep_linear, impl_->def.sleep_angular);
   return impl_->push(std::move(b));

@@ -23,6 +23,15 @@ struct WorldDef {
   /// whose corners carry √2 μ λ_n (sim/world.cpp DiskFrictionSolver). Scene key
   /// simulation.friction_model ("box" | "disk").
   bool disk_friction = true;
+  /// Compliant contacts (Bullet's CF_HAS_CONTACT_STIFFNESS_DAMPING): every body gets this
+  /// stiffness [N/m] per contact point, so a point between two bodies acts as a spring of k/2
+  /// (Bullet combines 1/(1/k0 + 1/k1)) with a viscous damper of 2 ζ sqrt(k m) per dynamic body
+  /// (m its mass; static bodies add none). 0: Bullet's rigid contacts (ERP/split impulse), the
+  /// default. The spring turns the sequential-impulse problem into a regularised one whose
+  /// solution is unique: the load path of an elastic shell instead of the solver's choice among
+  /// the many of a rigid, indeterminate one (notes/bullet-module.md).
+  double contact_stiffness = 0.0;
+  double contact_damping_ratio = 1.0;
   bool sleeping = false;                     // off for verification runs
   double split_impulse_threshold_m = -1e-3;  // penetration depth that triggers split impulse
   double erp2 = 0.2;

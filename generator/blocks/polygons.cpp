@@ -1,5 +1,7 @@
 #include "generator/blocks/polygons.h"
 
+#include <Eigen/LU>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -113,6 +115,136 @@ double plan_width(const Eigen::MatrixX3d& points, const std::vector<int>& loop) 
     for (size_t l = k + 1; l < loop.size(); ++l) diameter = std::max(diameter, (points.row(loop[l]).head<2>() - a.transpose()).norm());
   }
   return diameter > 0 ? std::abs(twice_area) / diameter : 0.0;
+}
+
+namespace {
+
+double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// One corner constraint, affine in the moved vertex's displacement d: g0 + n·d ≥ r.
+struct CornerConstraint {
+  Eigen::Vector2d n;
+  double g0 = 0, r = 0;
+  bool holds(const Eigen::Vector2d& d, double eps) const { return g0 + n.dot(d) >= r - eps; }
+};
+
+}  // namespace
+
+ReflexRelaxation relax_reflex_corners(std::vector<std::vector<int>>& polygons, Eigen::MatrixX3d& points,
+                                      const std::vector<char>& fixed, double tolerance_deg, double max_move_fraction,
+                                      const std::function<double(double, double)>& height) {
+  const size_t np = size_t(points.rows());
+  // boundary of the pattern: vertices of an edge that only one polygon has
+  std::map<std::pair<int, int>, int> edge_uses;
+  std::vector<std::vector<size_t>> at(np);  // polygons per vertex
+  for (size_t f = 0; f < polygons.size(); ++f)
+    for (size_t k = 0; k < polygons[f].size(); ++k) {
+      const int a = polygons[f][k], b = polygons[f][(k + 1) % polygons[f].size()];
+      edge_uses[{std::min(a, b), std::max(a, b)}]++;
+      at[size_t(a)].push_back(f);
+    }
+  std::vector<char> boundary(np, 0);
+  for (const auto& [e, n] : edge_uses)
+    if (n == 1) boundary[size_t(e.first)] = boundary[size_t(e.second)] = 1;
+  auto plan = [&](int v) -> Eigen::Vector2d { return points.row(v).head<2>().transpose(); };
+  // orientation of each polygon in plan (+1 counter-clockwise)
+  std::vector<double> orient(polygons.size(), 1.0);
+  for (size_t f = 0; f < polygons.size(); ++f) {
+    double a2 = 0;
+    for (size_t k = 0; k < polygons[f].size(); ++k)
+      a2 += cross2(plan(polygons[f][k]), plan(polygons[f][(k + 1) % polygons[f].size()]));
+    orient[f] = a2 >= 0 ? 1.0 : -1.0;
+  }
+  const double sin_tol = std::sin(tolerance_deg * M_PI / 180.0);
+  // oriented turn at corner k of polygon f (v's plan position taken as pv), and whether it is
+  // reflex beyond the tolerance
+  auto turn_at = [&](size_t f, size_t k, size_t v, const Eigen::Vector2d& pv) {
+    const auto& P = polygons[f];
+    const size_t m = P.size();
+    auto pos = [&](size_t i) -> Eigen::Vector2d { return size_t(P[i % m]) == v ? pv : plan(P[i % m]); };
+    return orient[f] * cross2(pos(k) - pos(k + m - 1), pos(k + 1) - pos(k));
+  };
+  auto beyond = [&](size_t f, size_t k) {
+    const auto& P = polygons[f];
+    const size_t m = P.size();
+    const Eigen::Vector2d p0 = plan(P[(k + m - 1) % m]), p1 = plan(P[k]), p2 = plan(P[(k + 1) % m]);
+    return orient[f] * cross2(p1 - p0, p2 - p1) < -sin_tol * (p1 - p0).norm() * (p2 - p1).norm();
+  };
+  auto position = [&](size_t f, size_t v) {
+    return size_t(std::find(polygons[f].begin(), polygons[f].end(), int(v)) - polygons[f].begin());
+  };
+  ReflexRelaxation out;
+  for (size_t v = 0; v < np; ++v) {
+    if (boundary[v] || (v < fixed.size() && fixed[v]) || at[v].empty()) continue;
+    bool needed = false;
+    for (const size_t f : at[v]) needed = needed || beyond(f, position(f, v));
+    if (!needed) continue;
+    const Eigen::Vector2d v0 = plan(int(v));
+    // A vertex of two polygons only, between the same two neighbours a and b: the joint a-v-b
+    // bends at v. Straighten it to a-b (both polygons drop v) if no corner at a or b then turns
+    // reflex beyond the tolerance unless it already did.
+    if (at[v].size() == 2) {
+      const size_t f = at[v][0], g = at[v][1];
+      const size_t kf = position(f, v), kg = position(g, v), mf = polygons[f].size(), mg = polygons[g].size();
+      const int a = polygons[f][(kf + mf - 1) % mf], b = polygons[f][(kf + 1) % mf];
+      if (mf > 3 && mg > 3 && polygons[g][(kg + 1) % mg] == a && polygons[g][(kg + mg - 1) % mg] == b) {
+        const std::vector<int> keep_f = polygons[f], keep_g = polygons[g];
+        auto beyond_at = [&](size_t h, int u) { return beyond(h, position(h, size_t(u))); };
+        const bool before = beyond_at(f, a) || beyond_at(f, b) || beyond_at(g, a) || beyond_at(g, b);
+        polygons[f].erase(polygons[f].begin() + std::ptrdiff_t(kf));
+        polygons[g].erase(polygons[g].begin() + std::ptrdiff_t(kg));
+        const bool after = beyond_at(f, a) || beyond_at(f, b) || beyond_at(g, a) || beyond_at(g, b);
+        if (!after || before) {
+          at[v].clear();
+          ++out.removed;
+          continue;
+        }
+        polygons[f] = keep_f, polygons[g] = keep_g;
+      }
+    }
+    double shortest = INFINITY;
+    std::vector<CornerConstraint> cs;
+    for (const size_t f : at[v]) {
+      const size_t m = polygons[f].size(), k = position(f, v);
+      const Eigen::Vector2d prev = plan(polygons[f][(k + m - 1) % m]), next = plan(polygons[f][(k + 1) % m]);
+      shortest = std::min({shortest, (prev - v0).norm(), (next - v0).norm()});
+      for (const size_t c : {(k + m - 1) % m, k, (k + 1) % m}) {  // the corners that move with v
+        CornerConstraint cc;
+        cc.g0 = turn_at(f, c, v, v0);
+        // every one of the three turns is affine in v: the finite difference is its gradient
+        cc.n = Eigen::Vector2d(turn_at(f, c, v, v0 + Eigen::Vector2d::UnitX()) - cc.g0,
+                               turn_at(f, c, v, v0 + Eigen::Vector2d::UnitY()) - cc.g0);
+        // the corner at v convex, the others no more reflex than now
+        cc.r = c == k ? 0.0 : std::min(0.0, cc.g0);
+        cs.push_back(cc);
+      }
+    }
+    if (!std::isfinite(shortest) || shortest <= 0) continue;
+    const double eps = 1e-12 * shortest * shortest;
+    const double max_move = max_move_fraction * shortest;
+    // least |d| over the active sets of at most two constraints
+    std::vector<Eigen::Vector2d> candidates;
+    for (const auto& c : cs)
+      if (c.n.squaredNorm() > 0) candidates.push_back((c.r - c.g0) / c.n.squaredNorm() * c.n);
+    for (size_t i = 0; i < cs.size(); ++i)
+      for (size_t j = i + 1; j < cs.size(); ++j) {
+        Eigen::Matrix2d A;
+        A << cs[i].n.transpose(), cs[j].n.transpose();
+        if (std::abs(A.determinant()) <= 1e-12 * cs[i].n.norm() * cs[j].n.norm()) continue;
+        candidates.push_back(A.inverse() * Eigen::Vector2d(cs[i].r - cs[i].g0, cs[j].r - cs[j].g0));
+      }
+    double best = INFINITY;
+    Eigen::Vector2d d_best = Eigen::Vector2d::Zero();
+    for (const auto& d : candidates) {
+      if (!(d.norm() < best) || d.norm() > max_move) continue;
+      if (std::all_of(cs.begin(), cs.end(), [&](const CornerConstraint& c) { return c.holds(d, eps); })) best = d.norm(), d_best = d;
+    }
+    if (!std::isfinite(best)) continue;
+    const Eigen::Vector2d p = v0 + d_best;
+    points.row(Eigen::Index(v)) << p.x(), p.y(), height(p.x(), p.y());
+    ++out.moved;
+  }
+  return out;
 }
 
 int split_nonconvex(std::vector<std::vector<int>>& polygons, const Eigen::MatrixX3d& points, double tolerance_deg) {

@@ -7,6 +7,7 @@
 #include <array>
 #include <set>
 #include <utility>
+#include <functional>
 #include <vector>
 
 namespace masonry::gen {
@@ -49,6 +50,27 @@ double plan_width(const Eigen::MatrixX3d& points, const std::vector<int>& loop);
 /// ear clipping, then Hertel–Mehlhorn merging of adjacent pieces while the union stays convex.
 std::vector<std::vector<int>> convex_pieces(const Eigen::MatrixX3d& points, const std::vector<int>& polygon,
                                             double tolerance_deg);
+
+/// Resolves the interior corners where a polygon is reflex in plan by more than `tolerance_deg`
+/// (the ones split_nonconvex would cut, often into a sliver and the rest), vertex by vertex:
+/// - a vertex of two polygons only, between the same two neighbours (a joint that bends there):
+///   both polygons drop it, so the joint runs straight, unless a corner at either end then
+///   turns reflex beyond the tolerance;
+/// - otherwise the vertex moves to the nearest plan position at which every polygon around it
+///   is convex there and no corner of those polygons turns more reflex than it was (the cross
+///   product of its edges, not its angle, stays above min(0, before)): a 2-D least-distance
+///   problem on the corners' cross products, which are affine in the moved vertex (solved exactly over the active sets of at most two constraints), if that move is
+///   at most `max_move_fraction` × the shortest edge at the vertex.
+/// What neither resolves is left for split_nonconvex. Vertices on the boundary of the pattern
+/// (an edge of one polygon only) and those with fixed[v] stay. `height(x, y)` gives a moved
+/// vertex its z.
+struct ReflexRelaxation {
+  int removed = 0;  ///< vertices dropped from the two polygons of a bent joint
+  int moved = 0;    ///< vertices moved
+};
+ReflexRelaxation relax_reflex_corners(std::vector<std::vector<int>>& polygons, Eigen::MatrixX3d& points,
+                                      const std::vector<char>& fixed, double tolerance_deg, double max_move_fraction,
+                                      const std::function<double(double, double)>& height);
 
 /// Replaces every polygon of `polygons` that is not convex in plan by its convex_pieces (in
 /// place, pieces where the polygon was). Returns the number of polygons split.

@@ -118,7 +118,8 @@ CourseField course_field(const GeneratedForm& q, const std::string& where) {
 
 // Stagger, chain breaking and the convex split: the block polygons.
 std::vector<std::vector<int>> block_pattern(ShellBlocks& T, const MeshEdges& me, const std::vector<double>& score,
-                                            const Eigen::MatrixX2d& fdir, const TessellationOptions& o) {
+                                            const Eigen::MatrixX2d& fdir, const HeightField& surface,
+                                            const TessellationOptions& o) {
   const SlidingChainCriteria chains{o.chain_vertical_score, o.chain_straightness_deg};
   T.metrics.max_sliding_chain_quads = longest_sliding_chain(T.points, T.quads, me.on_open, fdir, chains);
   auto convex = [&](const std::vector<int>& loop) { return convex_in_plan(T.points, loop, o.convex_in_plan_deg); };
@@ -133,7 +134,17 @@ std::vector<std::vector<int>> block_pattern(ShellBlocks& T, const MeshEdges& me,
   std::vector<std::vector<int>> blocks = std::move(st.faces);
   T.metrics.chain_breaks = break_sliding_chains(blocks, T.points, me.on_open, fdir, chains, o.chain_merge_max_corners, convex);
   // Blocks that are not convex in plan (irregular faces of Q near its cones) self-intersect once
-  // extruded along tilted normals: split them into convex pieces.
+  // extruded along tilted normals. Where a small move of the reflex corner makes every block
+  // around it convex, it moves (the cut would leave a sliver: Jerónimos' block 931, reflex by
+  // 10.4°, became a hexagon and a cap 5 mm wide); the rest are split into convex pieces.
+  if (o.reflex_move_fraction > 0) {
+    const ReflexRelaxation rr =
+        relax_reflex_corners(blocks, T.points, T.point_supported, o.convex_in_plan_deg, o.reflex_move_fraction,
+                             [&](double x, double y) { return surface.height(x, y); });
+    T.metrics.reflex_corners_moved = rr.moved;
+    T.metrics.bent_joints_straightened = rr.removed;
+    if (rr.moved > 0) T.normals = vertex_normals(T.points, T.quads).normals;
+  }
   T.metrics.nonconvex_split = split_nonconvex(blocks, T.points, o.convex_in_plan_deg);
   // Past the paper: slivers and half blocks (light, few neighbours: the first to slide out at an
   // open edge) merge into a neighbour.
@@ -274,7 +285,7 @@ ShellBlocks tessellate(const Domain& domain, const HeightField& surface, const s
   const CourseField F = course_field(q, where);
   const std::vector<double> score = edge_scores(q.form.vertices, me.edges, F.dir);
   // --- the staggered pattern and its blocks -------------------------------------------------
-  const std::vector<std::vector<int>> blocks = block_pattern(T, me, score, F.dir, o);
+  const std::vector<std::vector<int>> blocks = block_pattern(T, me, score, F.dir, surface, o);
   const PatternEdges pattern(blocks, T.point_supported);
   count_blocks(T.metrics, blocks, pattern, T.points);
   joint_axes_of(T, blocks, pattern, surface, o);

@@ -66,6 +66,10 @@ struct TessellationOptions {
   /// Blocks are convex in plan within this (convex_in_plan): no merge (stagger, chain breaking)
   /// may make a corner turn clockwise by more, and blocks that do are split into convex pieces.
   double convex_in_plan_deg = 10.0;
+  /// Before the split (relax_reflex_corners): a reflex corner of a joint between two blocks only
+  /// is dropped (the joint runs straight); another moves by at most this × its shortest edge
+  /// when that makes every block around it convex. 0: off, every such block is split.
+  double reflex_move_fraction = 0.5;
   /// Sliding chains (straight head-joint lines from an open edge, broken by merges): an edge is
   /// a head joint when |ê·F| is below this (ê the unit edge in plan, F the course field).
   double chain_vertical_score = 0.5;

@@ -43,6 +43,8 @@ struct TessellationMetrics {
   int small_merges = 0;         ///< blocks below TessellationOptions::small_block_fraction × the median area merged into a neighbour
   int max_sliding_chain = 0;    ///< longest straight head-joint chain from an open edge, in blocks
   int chain_breaks = 0;         ///< blocks merged to break chains the 2-colouring left
+  int reflex_corners_moved = 0; ///< corners moved to make the blocks around them convex (TessellationOptions::reflex_move_fraction)
+  int bent_joints_straightened = 0; ///< reflex corners of a two-block joint dropped: the joint runs straight
   int nonconvex_split = 0;      ///< blocks not convex in plan, split into convex pieces
   int max_sliding_chain_quads = 0;  ///< the same on Q before staggering (for comparison)
   int non_convex_blocks = 0;

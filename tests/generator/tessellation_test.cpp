@@ -158,6 +158,101 @@ TEST(Polygons, ConvexSplitOfRandomStarPolygonsTilesThemWithConvexPieces) {
   EXPECT_GT(split, 200);
 }
 
+TEST(Polygons, ABentJointBetweenTwoBlocksRunsStraight) {
+  // Two 1 x 1 squares side by side whose common edge bends at its midpoint v = (1 + 0.2, 0.5):
+  // the left block is reflex at v by 2·atan(0.2/0.5) = 43.6°. v belongs to these two blocks only,
+  // so both drop it: two unit squares again, nothing moved, nothing left to split.
+  Eigen::MatrixX3d P = plan_points({{0, 0}, {1, 0}, {2, 0}, {2, 1}, {1, 1}, {0, 1}, {1.2, 0.5}});
+  std::vector<std::vector<int>> polys = {{0, 1, 6, 4, 5}, {1, 2, 3, 4, 6}};
+  EXPECT_FALSE(convex_in_plan(P, polys[1], 10.0));
+  const Eigen::MatrixX3d before = P;
+  const ReflexRelaxation r = relax_reflex_corners(polys, P, {}, 10.0, 0.5, [](double, double) { return 0.0; });
+  EXPECT_EQ(r.removed, 1);
+  EXPECT_EQ(r.moved, 0);
+  EXPECT_EQ(polys[0], (std::vector<int>{0, 1, 4, 5}));
+  EXPECT_EQ(polys[1], (std::vector<int>{1, 2, 3, 4}));
+  EXPECT_TRUE((P - before).isZero());
+  for (const auto& q : polys) EXPECT_NEAR(plan_area(P, q), 1.0, 1e-15);
+}
+
+TEST(Polygons, ReflexCornersOfAPerturbedGridMoveUntilEveryQuadIsConvex) {
+  // 100 seeded 8 x 8 grids of unit quads whose interior vertices are displaced by up to 0.45 in
+  // each direction: some quads turn reflex by more than 10°. Every interior vertex has four
+  // quads, so corners move. Invariants against the geometry itself: the outline (and so the
+  // total area) is unchanged, every quad keeps a positive area, no corner's cross product of
+  // its edges decreases below min(0, before), every move is within half the shortest edge at the vertex, and its z is the
+  // height function's; no convex quad turns reflex, reflex quads become fewer.
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-0.45, 0.45);
+  const int n = 8;
+  int reflex_before = 0, reflex_after = 0, moved = 0;
+  auto height = [](double x, double y) { return 0.1 * x * x - 0.05 * y; };
+  for (int trial = 0; trial < 100; ++trial) {
+    std::vector<Eigen::Vector2d> pts;
+    for (int j = 0; j <= n; ++j)
+      for (int i = 0; i <= n; ++i) {
+        const bool interior = i > 0 && i < n && j > 0 && j < n;
+        pts.emplace_back(i + (interior ? u(rng) : 0.0), j + (interior ? u(rng) : 0.0));
+      }
+    Eigen::MatrixX3d P = plan_points(pts);
+    std::vector<std::vector<int>> quads;
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const int a = j * (n + 1) + i;
+        quads.push_back({a, a + 1, a + n + 2, a + n + 1});
+      }
+    auto min_turn = [&](const Eigen::MatrixX3d& X, const std::vector<int>& q) {
+      double m = INFINITY;
+      for (size_t k = 0; k < q.size(); ++k) {
+        const Eigen::Vector2d p0 = X.row(q[(k + 3) % 4]).head<2>(), p1 = X.row(q[k]).head<2>(), p2 = X.row(q[(k + 1) % 4]).head<2>();
+        const Eigen::Vector2d e = p1 - p0, f = p2 - p1;
+        m = std::min(m, e.x() * f.y() - e.y() * f.x());
+      }
+      return m;
+    };
+    std::vector<double> turn_before;
+    std::vector<char> convex_before;
+    for (const auto& q : quads) {
+      convex_before.push_back(convex_in_plan(P, q, 10.0));
+      reflex_before += !convex_before.back();
+      turn_before.push_back(min_turn(P, q));
+    }
+    const Eigen::MatrixX3d before = P;
+    const ReflexRelaxation r = relax_reflex_corners(quads, P, {}, 10.0, 0.5, height);
+    EXPECT_EQ(r.removed, 0);
+    moved += r.moved;
+    double area = 0;
+    for (size_t f = 0; f < quads.size(); ++f) {
+      ASSERT_EQ(quads[f].size(), 4u);
+      const double a = plan_area(P, quads[f]);
+      EXPECT_GT(a, 0.0) << "trial " << trial << " quad " << f;
+      area += a;
+      reflex_after += !convex_in_plan(P, quads[f], 10.0);
+      if (convex_before[f]) {
+        EXPECT_TRUE(convex_in_plan(P, quads[f], 10.0)) << "trial " << trial << " quad " << f;
+      }
+      // a quad's worst corner (the cross product of its edges): no worse than before
+      EXPECT_GE(min_turn(P, quads[f]), std::min(turn_before[f], 0.0) - 1e-9) << "trial " << trial << " quad " << f;
+    }
+    EXPECT_NEAR(area, double(n * n), 1e-9) << "trial " << trial << ": the outline is fixed";
+    for (Eigen::Index v = 0; v < P.rows(); ++v) {
+      const double d = (P.row(v) - before.row(v)).head<2>().norm();
+      if (d == 0) continue;
+      const int i = int(v) % (n + 1), j = int(v) / (n + 1);
+      ASSERT_TRUE(i > 0 && i < n && j > 0 && j < n) << "only interior vertices move";
+      double shortest = INFINITY;
+      for (const int w : {int(v) - 1, int(v) + 1, int(v) - n - 1, int(v) + n + 1})
+        shortest = std::min(shortest, (before.row(w) - before.row(v)).head<2>().norm());
+      EXPECT_LE(d, 0.5 * shortest + 1e-12);
+      EXPECT_NEAR(P(v, 2), height(P(v, 0), P(v, 1)), 1e-15);
+    }
+  }
+  std::printf("perturbed grids: %d reflex quads, %d corners moved, %d reflex quads left\n", reflex_before, moved, reflex_after);
+  EXPECT_GT(reflex_before, 40);
+  EXPECT_GT(moved, 20);
+  EXPECT_LT(reflex_after, reflex_before / 2) << reflex_before << " reflex quads before, " << reflex_after << " after";
+}
+
 TEST(Polygons, PlanWidthIsTwiceTheAreaOverTheDiameter) {
   // 2 x 1 rectangle: area 2, diagonal √5; a cap triangle of height h on a base of 2: h.
   const Eigen::MatrixX3d P = plan_points({{0, 0}, {2, 0}, {2, 1}, {0, 1}, {1, 1.004}});

@@ -79,5 +79,43 @@ TEST(World, ContactForcesOfABlockOnASlopeBalanceItsWeight) {
   EXPECT_NEAR((total + w.mass(cube) * def.gravity).norm(), 0, 1e-3 * mg) << "contact forces balance the weight";
 }
 
+TEST(World, CompliantContactsCompressLikeSpringsInSeries) {
+  // WorldDef::contact_stiffness k per body: a contact point between two bodies is a spring of
+  // k/2 (Bullet combines stiffnesses in series). A cube resting on a slab under gravity: the
+  // points carry m g in all, and each overlaps by its force over k/2 (Hooke), for two
+  // stiffnesses a decade apart. (At 2e7 N/m the ratio is 3.8 % off, the same at 200 solver
+  // iterations: the residual vibration, ~3e-5 m/s, moves the cube by 2 % of its overlap per
+  // step between the contact query and the solve.)
+  for (const double k : {2e5, 2e6}) {
+    WorldDef def;
+    def.contact_stiffness = k;
+    World w(def);
+    const BodyId slab = w.add_block(gen::box_block({-1, -1, -0.1}, {1, 1, 0}), BodyKind::Static, 2000, 0.8);
+    const BodyId cube = w.add_block(gen::box_block({-0.1, -0.1, 0}, {0.1, 0.1, 0.2}), BodyKind::Dynamic, 2000, 0.8);
+    w.step(960);
+    const double mg = w.mass(cube) * 9.81;
+    double normal = 0, overlap = 0;
+    int points = 0;
+    for (const World::Contact& c : w.contacts()) {
+      ASSERT_TRUE(c.a.index == cube.index || c.b.index == cube.index);
+      (void)slab;
+      normal += c.normal_N;
+      overlap -= c.distance_m;
+      ++points;
+    }
+    EXPECT_GE(points, 3);
+    EXPECT_NEAR(normal, mg, 1e-3 * mg) << "k " << k;
+    EXPECT_NEAR(normal / overlap, k / 2, 0.01 * k / 2) << "k " << k << ": Hooke, Σ forces over Σ overlaps";
+    // at rest: velocity small against the spring's own scale ω δ (ω = sqrt(k_total / m))
+    const double omega = std::sqrt(points * k / 2 / w.mass(cube)), delta = mg / points / (k / 2);
+    EXPECT_LT(w.state(cube).linear_velocity.norm(), 0.01 * omega * delta) << "k " << k << ": the cube rests";
+    // the cube sank by about the mean overlap (its initial face was on the slab's)
+    EXPECT_NEAR(0.1 - w.state(cube).position.z(), mg / points / (k / 2), 0.05 * mg / points / (k / 2)) << "k " << k;
+  }
+  WorldDef bad;
+  bad.contact_stiffness = -1.0;
+  EXPECT_THROW(World{bad}, std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace masonry::sim
