@@ -183,7 +183,7 @@ ReflexRelaxation relax_reflex_corners(std::vector<std::vector<int>>& polygons, E
     // A vertex of two polygons only, between the same two neighbours a and b: the joint a-v-b
     // bends at v. Straighten it to a-b (both polygons drop v) if no corner at a or b then turns
     // reflex beyond the tolerance unless it already did.
-    if (at[v].size() == 2) {
+    if (at[v].size() == 2 && at[v][0] != at[v][1]) {
       const size_t f = at[v][0], g = at[v][1];
       const size_t kf = position(f, v), kg = position(g, v), mf = polygons[f].size(), mg = polygons[g].size();
       const int a = polygons[f][(kf + mf - 1) % mf], b = polygons[f][(kf + 1) % mf];
