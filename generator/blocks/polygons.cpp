@@ -6,7 +6,31 @@
 #include <cmath>
 #include <map>
 
+#include "generator/core/pattern_edges.h"
+
 namespace masonry::gen {
+
+namespace {
+
+double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// The corner p0 -> p1 -> p2 (counter-clockwise polygon, orient -1 for clockwise) turns clockwise
+// by more than the tolerance (sin_tol = sin of it): the one reflex test of convex_in_plan and
+// relax_reflex_corners.
+bool reflex_beyond(const Eigen::Vector2d& p0, const Eigen::Vector2d& p1, const Eigen::Vector2d& p2, double sin_tol,
+                   double orient = 1.0) {
+  return orient * cross2(p1 - p0, p2 - p1) < -sin_tol * (p1 - p0).norm() * (p2 - p1).norm();
+}
+
+// Twice the signed plan area of a loop (positive counter-clockwise).
+double twice_signed_area(const Eigen::MatrixX3d& points, const std::vector<int>& loop) {
+  double a2 = 0;
+  for (size_t k = 0; k < loop.size(); ++k)
+    a2 += cross2(points.row(loop[k]).head<2>().transpose(), points.row(loop[(k + 1) % loop.size()]).head<2>().transpose());
+  return a2;
+}
+
+}  // namespace
 
 std::vector<int> merged_loop(const std::vector<std::vector<int>>& faces, const std::vector<int>& group,
                              const std::set<std::pair<int, int>>& removed) {
@@ -71,12 +95,12 @@ std::vector<std::array<int, 3>> ear_clip(const std::vector<Eigen::Vector2d>& p) 
 }
 
 bool convex_in_plan(const Eigen::MatrixX3d& points, const std::vector<int>& loop, double tolerance_deg) {
-  for (size_t k = 0; k < loop.size(); ++k) {
-    const Eigen::Vector2d p0 = points.row(loop[(k + loop.size() - 1) % loop.size()]).head<2>(),
-                          p1 = points.row(loop[k]).head<2>(), p2 = points.row(loop[(k + 1) % loop.size()]).head<2>();
-    const Eigen::Vector2d u = p1 - p0, w = p2 - p1;
-    if (u.x() * w.y() - u.y() * w.x() < -std::sin(tolerance_deg * M_PI / 180.0) * u.norm() * w.norm()) return false;
-  }
+  const double sin_tol = std::sin(tolerance_deg * M_PI / 180.0);
+  for (size_t k = 0; k < loop.size(); ++k)
+    if (reflex_beyond(points.row(loop[(k + loop.size() - 1) % loop.size()]).head<2>().transpose(),
+                      points.row(loop[k]).head<2>().transpose(),
+                      points.row(loop[(k + 1) % loop.size()]).head<2>().transpose(), sin_tol))
+      return false;
   return true;
 }
 
@@ -119,9 +143,7 @@ double plan_width(const Eigen::MatrixX3d& points, const std::vector<int>& loop) 
 
 namespace {
 
-double cross2(const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); }
-
-// One corner constraint, affine in the moved vertex's displacement d: g0 + n·d ≥ r.
+// One corner (or area) constraint, affine in the moved vertex's displacement d: g0 + n·d ≥ r.
 struct CornerConstraint {
   Eigen::Vector2d n;
   double g0 = 0, r = 0;
@@ -132,29 +154,17 @@ struct CornerConstraint {
 
 ReflexRelaxation relax_reflex_corners(std::vector<std::vector<int>>& polygons, Eigen::MatrixX3d& points,
                                       const std::vector<char>& fixed, double tolerance_deg, double max_move_fraction,
-                                      const std::function<double(double, double)>& height) {
+                                      bool keep_areas, const std::function<double(double, double)>& height) {
   const size_t np = size_t(points.rows());
-  // boundary of the pattern: vertices of an edge that only one polygon has
-  std::map<std::pair<int, int>, int> edge_uses;
+  const std::vector<char> boundary = PatternEdges(polygons, fixed).boundary_vertices(np);
   std::vector<std::vector<size_t>> at(np);  // polygons per vertex
   for (size_t f = 0; f < polygons.size(); ++f)
-    for (size_t k = 0; k < polygons[f].size(); ++k) {
-      const int a = polygons[f][k], b = polygons[f][(k + 1) % polygons[f].size()];
-      edge_uses[{std::min(a, b), std::max(a, b)}]++;
-      at[size_t(a)].push_back(f);
-    }
-  std::vector<char> boundary(np, 0);
-  for (const auto& [e, n] : edge_uses)
-    if (n == 1) boundary[size_t(e.first)] = boundary[size_t(e.second)] = 1;
+    for (const int v : polygons[f]) at[size_t(v)].push_back(f);
   auto plan = [&](int v) -> Eigen::Vector2d { return points.row(v).head<2>().transpose(); };
-  // orientation of each polygon in plan (+1 counter-clockwise)
+  // orientation (+1 counter-clockwise) of each polygon
   std::vector<double> orient(polygons.size(), 1.0);
-  for (size_t f = 0; f < polygons.size(); ++f) {
-    double a2 = 0;
-    for (size_t k = 0; k < polygons[f].size(); ++k)
-      a2 += cross2(plan(polygons[f][k]), plan(polygons[f][(k + 1) % polygons[f].size()]));
-    orient[f] = a2 >= 0 ? 1.0 : -1.0;
-  }
+  for (size_t f = 0; f < polygons.size(); ++f) orient[f] = twice_signed_area(points, polygons[f]) >= 0 ? 1.0 : -1.0;
+  auto area_of = [&](size_t f) { return 0.5 * std::abs(twice_signed_area(points, polygons[f])); };
   const double sin_tol = std::sin(tolerance_deg * M_PI / 180.0);
   // oriented turn at corner k of polygon f (v's plan position taken as pv), and whether it is
   // reflex beyond the tolerance
@@ -167,8 +177,7 @@ ReflexRelaxation relax_reflex_corners(std::vector<std::vector<int>>& polygons, E
   auto beyond = [&](size_t f, size_t k) {
     const auto& P = polygons[f];
     const size_t m = P.size();
-    const Eigen::Vector2d p0 = plan(P[(k + m - 1) % m]), p1 = plan(P[k]), p2 = plan(P[(k + 1) % m]);
-    return orient[f] * cross2(p1 - p0, p2 - p1) < -sin_tol * (p1 - p0).norm() * (p2 - p1).norm();
+    return reflex_beyond(plan(P[(k + m - 1) % m]), plan(P[k]), plan(P[(k + 1) % m]), sin_tol, orient[f]);
   };
   auto position = [&](size_t f, size_t v) {
     return size_t(std::find(polygons[f].begin(), polygons[f].end(), int(v)) - polygons[f].begin());
@@ -180,6 +189,16 @@ ReflexRelaxation relax_reflex_corners(std::vector<std::vector<int>>& polygons, E
     for (const size_t f : at[v]) needed = needed || beyond(f, position(f, v));
     if (!needed) continue;
     const Eigen::Vector2d v0 = plan(int(v));
+    // The alternative is the split: its smallest piece among the polygons reflex at v. A
+    // straightened joint or a moved corner trades a triangle between blocks; no block may come
+    // out of it smaller than that piece (or smaller than it is, if it already is).
+    double split_piece = INFINITY;
+    if (keep_areas)
+      for (const size_t f : at[v])
+        if (beyond(f, position(f, v)))
+          for (const auto& piece : convex_pieces(points, polygons[f], tolerance_deg))
+            split_piece = std::min(split_piece, 0.5 * std::abs(twice_signed_area(points, piece)));
+    auto floor_of = [&](double area_now) { return std::isfinite(split_piece) ? std::min(area_now, split_piece) : 0.0; };
     // A vertex of two polygons only, between the same two neighbours a and b: the joint a-v-b
     // bends at v. Straighten it to a-b (both polygons drop v) if no corner at a or b then turns
     // reflex beyond the tolerance unless it already did.
@@ -189,12 +208,15 @@ ReflexRelaxation relax_reflex_corners(std::vector<std::vector<int>>& polygons, E
       const int a = polygons[f][(kf + mf - 1) % mf], b = polygons[f][(kf + 1) % mf];
       if (mf > 3 && mg > 3 && polygons[g][(kg + 1) % mg] == a && polygons[g][(kg + mg - 1) % mg] == b) {
         const std::vector<int> keep_f = polygons[f], keep_g = polygons[g];
+        const double area_f = area_of(f), area_g = area_of(g);
         auto beyond_at = [&](size_t h, int u) { return beyond(h, position(h, size_t(u))); };
         const bool before = beyond_at(f, a) || beyond_at(f, b) || beyond_at(g, a) || beyond_at(g, b);
         polygons[f].erase(polygons[f].begin() + std::ptrdiff_t(kf));
         polygons[g].erase(polygons[g].begin() + std::ptrdiff_t(kg));
         const bool after = beyond_at(f, a) || beyond_at(f, b) || beyond_at(g, a) || beyond_at(g, b);
-        if (!after || before) {
+        // the triangle a-v-b changes hands: neither block ends below the split's smallest piece
+        const bool areas_kept = area_of(f) >= floor_of(area_f) && area_of(g) >= floor_of(area_g);
+        if ((!after || before) && areas_kept) {
           at[v].clear();
           ++out.removed;
           continue;
@@ -217,6 +239,16 @@ ReflexRelaxation relax_reflex_corners(std::vector<std::vector<int>>& polygons, E
         // the corner at v convex, the others no more reflex than now
         cc.r = c == k ? 0.0 : std::min(0.0, cc.g0);
         cs.push_back(cc);
+      }
+      // the area of f changes by orient·(next − prev)×d / 2 (affine in d as well): not below
+      // the split's smallest piece
+      if (std::isfinite(split_piece)) {
+        const Eigen::Vector2d w = next - prev;
+        CornerConstraint ac;
+        ac.n = 0.5 * orient[f] * Eigen::Vector2d(w.y(), -w.x());
+        ac.g0 = area_of(f);
+        ac.r = floor_of(ac.g0);
+        cs.push_back(ac);
       }
     }
     if (!std::isfinite(shortest) || shortest <= 0) continue;

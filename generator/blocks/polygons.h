@@ -61,6 +61,10 @@ std::vector<std::vector<int>> convex_pieces(const Eigen::MatrixX3d& points, cons
 ///   product of its edges, not its angle, stays above min(0, before)): a 2-D least-distance
 ///   problem on the corners' cross products, which are affine in the moved vertex (solved exactly over the active sets of at most two constraints), if that move is
 ///   at most `max_move_fraction` × the shortest edge at the vertex.
+/// With `keep_areas`, neither may leave a polygon smaller in plan than the smallest convex piece
+/// the split would cut at that vertex (nor smaller than it is, if it already is; an affine
+/// bound on the move as well): a straightened joint or a moved corner trades a triangle between
+/// blocks, so the resolution whose smallest block is the larger is taken.
 /// What neither resolves is left for split_nonconvex. Vertices on the boundary of the pattern
 /// (an edge of one polygon only) and those with fixed[v] stay. `height(x, y)` gives a moved
 /// vertex its z.
@@ -70,7 +74,7 @@ struct ReflexRelaxation {
 };
 ReflexRelaxation relax_reflex_corners(std::vector<std::vector<int>>& polygons, Eigen::MatrixX3d& points,
                                       const std::vector<char>& fixed, double tolerance_deg, double max_move_fraction,
-                                      const std::function<double(double, double)>& height);
+                                      bool keep_areas, const std::function<double(double, double)>& height);
 
 /// Replaces every polygon of `polygons` that is not convex in plan by its convex_pieces (in
 /// place, pieces where the polygon was). Returns the number of polygons split.

@@ -140,7 +140,7 @@ std::vector<std::vector<int>> block_pattern(ShellBlocks& T, const MeshEdges& me,
   if (o.reflex_move_fraction > 0) {
     const ReflexRelaxation rr =
         relax_reflex_corners(blocks, T.points, T.point_supported, o.convex_in_plan_deg, o.reflex_move_fraction,
-                             [&](double x, double y) { return surface.height(x, y); });
+                             o.reflex_keep_areas, [&](double x, double y) { return surface.height(x, y); });
     T.metrics.reflex_corners_moved = rr.moved;
     T.metrics.bent_joints_straightened = rr.removed;
     if (rr.moved > 0) T.normals = vertex_normals(T.points, T.quads).normals;

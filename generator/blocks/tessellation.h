@@ -70,6 +70,11 @@ struct TessellationOptions {
   /// is dropped (the joint runs straight); another moves by at most this × its shortest edge
   /// when that makes every block around it convex. 0: off, every such block is split.
   double reflex_move_fraction = 0.5;
+  /// ... and, when set, neither may leave a block smaller in plan than the smallest piece the
+  /// split would cut there (the resolution whose smallest block is the larger wins). Off by
+  /// default: it widened the narrowest block on 11 of 43 scenes but changed no verdict for the
+  /// better (benchmarks/results/2core-x86_64/reflex_corners/README.md, "Keeping block areas").
+  bool reflex_keep_areas = false;
   /// Sliding chains (straight head-joint lines from an open edge, broken by merges): an edge is
   /// a head joint when |ê·F| is below this (ê the unit edge in plan, F the course field).
   double chain_vertical_score = 0.5;

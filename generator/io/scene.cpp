@@ -36,7 +36,7 @@ const JsonReader::Schema& schema() {
        {"vertices", "tolerance", "domain_vertices", "heuristics", "crease_angle_deg", "alpha", "omega",
         "anticlastic_threshold", "mbo_iterations", "miq_refine"}},
       {"/form_diagram/generate/heuristics", {"open_edges", "creases", "anticlastic"}},
-      {"/blocks", {"count", "size", "thickness", "print_scale", "domain_vertices", "planar_joints", "straight_corner_deg", "reflex_move"}},
+      {"/blocks", {"count", "size", "thickness", "print_scale", "domain_vertices", "planar_joints", "straight_corner_deg", "reflex_move", "reflex_keep_areas"}},
       {"/fit",
        {"max_angle_deg", "beta", "reciprocal_method", "reciprocal_max_iterations", "anderson_depth", "max_iterations",
         "relative_tolerance", "patience", "move_form", "min_force_density_rel", "hausdorff_refine", "hausdorff", "hausdorff_error", "descent",
@@ -347,6 +347,7 @@ void read_blocks(const Json& j, const Reader& r, Scene& sc) {
     bo.planar_joints = r.boolean(b, "planar_joints", "/blocks", bo.planar_joints);
     bo.straight_corner_deg = r.num(b, "straight_corner_deg", "/blocks", bo.straight_corner_deg, 0.0, 45.0);
     bo.reflex_move_fraction = r.num(b, "reflex_move", "/blocks", bo.reflex_move_fraction, 0.0, 0.5);
+    bo.reflex_keep_areas = r.boolean(b, "reflex_keep_areas", "/blocks", bo.reflex_keep_areas);
   }
   if (!thickness_set) bo.thickness = sc.material.thickness_m;
   else if (bo.thickness != sc.material.thickness_m)

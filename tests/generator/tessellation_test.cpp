@@ -166,7 +166,7 @@ TEST(Polygons, ABentJointBetweenTwoBlocksRunsStraight) {
   std::vector<std::vector<int>> polys = {{0, 1, 6, 4, 5}, {1, 2, 3, 4, 6}};
   EXPECT_FALSE(convex_in_plan(P, polys[1], 10.0));
   const Eigen::MatrixX3d before = P;
-  const ReflexRelaxation r = relax_reflex_corners(polys, P, {}, 10.0, 0.5, [](double, double) { return 0.0; });
+  const ReflexRelaxation r = relax_reflex_corners(polys, P, {}, 10.0, 0.5, true, [](double, double) { return 0.0; });
   EXPECT_EQ(r.removed, 1);
   EXPECT_EQ(r.moved, 0);
   EXPECT_EQ(polys[0], (std::vector<int>{0, 1, 4, 5}));
@@ -175,13 +175,48 @@ TEST(Polygons, ABentJointBetweenTwoBlocksRunsStraight) {
   for (const auto& q : polys) EXPECT_NEAR(plan_area(P, q), 1.0, 1e-15);
 }
 
+TEST(Polygons, AJointRunsStraightOnlyIfNoBlockEndsSmallerThanTheSplitsSmallestPiece) {
+  // A unit square (x from 0 to 1) and a thin block w wide (x from 1 to 1 + w); their joint
+  // bulges into the square at v = (0.8, 0.5), so the square is reflex at v and the thin block
+  // has the triangle (1,0)-(0.8,0.5)-(1,1) of area 0.1 extra. Straightening hands it back,
+  // leaving the thin block at w; the split cuts the square at v instead. The smallest piece of
+  // that split (convex_pieces, computed here) against w decides: the resolution whose smallest
+  // block is the larger is taken, whichever it is (w = 0.3: straighten; w = 0.02: split).
+  for (const double w : {0.3, 0.02}) {
+    Eigen::MatrixX3d P = plan_points({{0, 0}, {1, 0}, {1 + w, 0}, {1 + w, 1}, {1, 1}, {0, 1}, {0.8, 0.5}});
+    std::vector<std::vector<int>> polys = {{0, 1, 6, 4, 5}, {1, 2, 3, 4, 6}};
+    ASSERT_FALSE(convex_in_plan(P, polys[0], 10.0));
+    ASSERT_NEAR(plan_area(P, polys[1]), w + 0.1, 1e-15);
+    double split_piece = INFINITY;
+    for (const auto& piece : convex_pieces(P, polys[0], 10.0)) split_piece = std::min(split_piece, plan_area(P, piece));
+    const bool straighten = w >= split_piece;
+    EXPECT_EQ(straighten, w == 0.3) << "w " << w << ": the split's smallest piece is " << split_piece;
+    for (const bool keep : {true, false}) {
+      Eigen::MatrixX3d Q = P;
+      std::vector<std::vector<int>> q = polys;
+      const ReflexRelaxation r = relax_reflex_corners(q, Q, {}, 10.0, 0.5, keep, [](double, double) { return 0.0; });
+      // without the bound the joint always runs straight
+      EXPECT_EQ(r.removed, !keep || straighten ? 1 : 0) << "w " << w << " keep " << keep;
+      EXPECT_EQ(r.moved, 0) << "w " << w << " keep " << keep;
+      split_nonconvex(q, Q, 10.0);
+      double smallest = INFINITY, total = 0;
+      for (const auto& b : q) smallest = std::min(smallest, plan_area(Q, b)), total += plan_area(Q, b);
+      EXPECT_NEAR(total, 1 + w, 1e-12);
+      if (keep) {
+        EXPECT_NEAR(smallest, std::max(w, std::min(split_piece, w + 0.1)), 1e-12) << "w " << w;
+      }
+    }
+  }
+}
+
 TEST(Polygons, ReflexCornersOfAPerturbedGridMoveUntilEveryQuadIsConvex) {
   // 100 seeded 8 x 8 grids of unit quads whose interior vertices are displaced by up to 0.45 in
   // each direction: some quads turn reflex by more than 10°. Every interior vertex has four
   // quads, so corners move. Invariants against the geometry itself: the outline (and so the
   // total area) is unchanged, every quad keeps a positive area, no corner's cross product of
   // its edges decreases below min(0, before), every move is within half the shortest edge at the vertex, and its z is the
-  // height function's; no convex quad turns reflex, reflex quads become fewer.
+  // height function's; no convex quad turns reflex, reflex quads become fewer. Even trials with
+  // keep_areas, odd ones without.
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> u(-0.45, 0.45);
   const int n = 8;
@@ -218,7 +253,7 @@ TEST(Polygons, ReflexCornersOfAPerturbedGridMoveUntilEveryQuadIsConvex) {
       turn_before.push_back(min_turn(P, q));
     }
     const Eigen::MatrixX3d before = P;
-    const ReflexRelaxation r = relax_reflex_corners(quads, P, {}, 10.0, 0.5, height);
+    const ReflexRelaxation r = relax_reflex_corners(quads, P, {}, 10.0, 0.5, trial % 2 == 0, height);
     EXPECT_EQ(r.removed, 0);
     moved += r.moved;
     double area = 0;
