@@ -39,7 +39,7 @@ int run_target(const RunArgs& a, const std::string& text) {
   pipeline::write_block_outputs(out, sc, b, formats);
   pipeline::write_block_forces(out, fit, b);
   if (t.statics->error.empty())
-    pipeline::write_interfaces(out, t.statics->assembly.assembly, t.statics->interfaces, t.statics->lp, "none");
+    pipeline::write_interfaces(out, t.statics->assembly.assembly, t.statics->interfaces, t.statics->lp, "none", &t.statics->contact);
   out.write("sequence.csv", sim::recording_csv(g.recording));
   out.write("collapse.glb", sim::recording_glb(g.assembly.assembly, g.recording));
   pipeline::write_frames(out, g.assembly.assembly, g.recording);

@@ -55,7 +55,7 @@ int run_verify_target(const VerifyArgs& a, const std::string& text) {
   pipeline::write_fit_outputs(out, fit, false);
   pipeline::write_block_outputs(out, fit.scene, b, {"glb"});
   pipeline::write_block_forces(out, fit, b);
-  if (st.error.empty()) pipeline::write_interfaces(out, st.assembly.assembly, st.interfaces, st.lp, "none");
+  if (st.error.empty()) pipeline::write_interfaces(out, st.assembly.assembly, st.interfaces, st.lp, "none", &st.contact);
   out.commit();
   return a.fail && !(st.error.empty() && st.lp.feasible && st.contact.stands) ? kExitCollapsed : kExitOk;
 }
@@ -94,7 +94,7 @@ int run_verify(const VerifyArgs& a) {
   gen::AtomicOutputDir out(a.out);
   out.write("report.json", pipeline::verify_report(sc, v, a.load).dump(2) + "\n");
   out.write("equilibrium.svg", verify::rbe_svg(sc.assembly, v.interfaces, r, sc.name));
-  pipeline::write_interfaces(out, sc.assembly, v.interfaces, r, a.load);
+  pipeline::write_interfaces(out, sc.assembly, v.interfaces, r, a.load, &v.contact);
   out.commit();
   return a.fail && !r.feasible ? kExitCollapsed : kExitOk;
 }

@@ -86,8 +86,10 @@ void write_block_forces(gen::AtomicOutputDir& out, const FitStage& fit, const Bl
 }
 
 void write_interfaces(gen::AtomicOutputDir& out, const gen::BlockAssembly& a, const std::vector<verify::Interface>& interfaces,
-                      const verify::RbeResult& r, const std::string& load) {
+                      const verify::RbeResult& r, const std::string& load, const verify::ContactResult* contact) {
   const bool valid = r.forces_valid && r.forces.size() == interfaces.size();
+  const bool with_contact = contact && contact->forces.size() == interfaces.size();
+  int contact_counts[4] = {0, 0, 0, 0};
   const double tiny = 1e-9 * std::max(r.total_weight_N, 1e-30);
   Json list = Json::array();
   int counts[4] = {0, 0, 0, 0};
@@ -117,6 +119,21 @@ void write_interfaces(gen::AtomicOutputDir& out, const gen::BlockAssembly& a, co
     } else {
       e["state"] = "no_solution";
     }
+    if (with_contact) {
+      const auto& C = contact->forces[i];
+      const int s = C.hinge ? 1 : C.sliding ? 2 : C.normal_N <= tiny ? 3 : 0;
+      ++contact_counts[s];
+      e["contact"] = {{"state", std::array<const char*, 4>{"compressed", "hinge", "sliding", "unloaded"}[size_t(s)]},
+                      {"normal_N", C.normal_N},
+                      {"shear_N", C.shear_N},
+                      {"resultant_N", {C.resultant.x(), C.resultant.y(), C.resultant.z()}},
+                      {"friction_use", C.normal_N > tiny && a.friction > 0 ? Json(C.shear_N / (a.friction * C.normal_N)) : Json(nullptr)},
+                      {"eccentricity", C.eccentricity},
+                      {"centre_of_pressure", {C.centre_of_pressure.x(), C.centre_of_pressure.y(), C.centre_of_pressure.z()}},
+                      {"points", C.points},
+                      {"open_points", C.open_points},
+                      {"sliding_points", C.sliding_points}};
+    }
     list.push_back(e);
   }
   Json j = {{"format", "masonry-interfaces/1"},
@@ -129,8 +146,16 @@ void write_interfaces(gen::AtomicOutputDir& out, const gen::BlockAssembly& a, co
             {"friction", a.friction},
             {"total_weight_N", r.total_weight_N},
             {"load_factor", load == "none" ? Json(nullptr) : Json(r.load_factor)},
-            {"counts", {{"compressed", counts[0]}, {"hinge", counts[1]}, {"sliding", counts[2]}, {"unloaded", counts[3]}}},
-            {"interfaces", list}};
+            {"counts", {{"compressed", counts[0]}, {"hinge", counts[1]}, {"sliding", counts[2]}, {"unloaded", counts[3]}}}};
+  if (with_contact) {
+    j["contact"] = {{"source", "the contact verdict's last converged state under self-weight (verify/contact.h): forces on block a; "
+                               "hinge: loaded with some points open, sliding: every loaded point slips"},
+                    {"status", contact->status},
+                    {"gravity_reached", contact->gravity_reached},
+                    {"counts",
+                     {{"compressed", contact_counts[0]}, {"hinge", contact_counts[1]}, {"sliding", contact_counts[2]}, {"unloaded", contact_counts[3]}}}};
+  }
+  j["interfaces"] = list;
   out.write("interfaces.json", j.dump(1) + "\n");
 }
 

@@ -26,9 +26,12 @@ void write_block_forces(gen::AtomicOutputDir& out, const FitStage& fit, const Bl
 /// interfaces.json: every interface of a static LP solution with its polygon (toolkit frame, Z
 /// up, metres), forces (the resultant acts on block a) and state (compressed, hinge, sliding, unloaded; "no_solution" when the
 /// LP found none), bodies named as in every other file of the run (BlockAssembly::block_id /
-/// support_id). `load`: the load pattern solved, as the report names it.
+/// support_id). `load`: the load pattern solved, as the report names it. With `contact` (its
+/// forces for the same interfaces), each interface also gets the contact verdict's forces under
+/// self-weight ("contact": state, normal_N, shear_N, friction_use, centre_of_pressure, points
+/// open / sliding), the figures to compare the LP's and Bullet's with.
 void write_interfaces(gen::AtomicOutputDir& out, const gen::BlockAssembly& a, const std::vector<verify::Interface>& interfaces,
-                      const verify::RbeResult& r, const std::string& load);
+                      const verify::RbeResult& r, const std::string& load, const verify::ContactResult* contact = nullptr);
 /// frame_00.png ... frame_05.png of a recording.
 void write_frames(gen::AtomicOutputDir& out, const sim::Assembly& a, const sim::Recording& rec);
 

@@ -24,6 +24,8 @@ constexpr double kGravity = 9.81;
 // One contact point: a vertex of an interface polygon, with its share of the polygon's area.
 struct ContactPoint {
   int a = -1, b = -1;                  // blocks (b < 0: a support, fixed)
+  int iface = -1;                      // index of its interface
+  Eigen::Vector3d p;                   // position [m]
   Eigen::Vector3d n, t1, t2;           // normal from b into a, tangents
   double kn = 0, kt = 0;               // [N/m]
   Mat36 Ba, Bb;                        // relative displacement δ = Ba x_a − Bb x_b
@@ -89,13 +91,15 @@ Model build_model(const gen::BlockAssembly& as, const std::vector<Interface>& if
   m.w_mean = m.total / m.nb;
   const double k_area = as.density_kg_m3 * kGravity / o.compliance;  // [Pa/m]
   std::mt19937_64 rng(o.gap_seed);
-  for (const Interface& f : ifs) {
+  for (size_t fi = 0; fi < ifs.size(); ++fi) {
+    const Interface& f = ifs[fi];
     const std::vector<double> A = vertex_areas(f);
     // one gap per interface, uniform in [0, joint_gap): the joint stays planar, only short of contact
     const double joint_gap = o.joint_gap > 0 ? o.joint_gap * double(rng() >> 11) * 0x1.0p-53 : 0.0;
     for (size_t k = 0; k < f.polygon.size(); ++k) {
       ContactPoint c;
       c.a = f.a, c.b = f.b;
+      c.iface = int(fi), c.p = f.polygon[k];
       c.n = f.normal, c.t1 = f.u, c.t2 = f.v;
       c.kn = k_area * A[k];
       c.kt = o.shear_ratio * c.kn;
@@ -365,6 +369,47 @@ class Solver {
     }
   }
 
+  // The contact forces of state s summed per interface (forces on block a). At a converged state
+  // the slips are updated, so k_t |z| <= μ f_n up to the fixed point's tolerance; the clamp makes
+  // the friction force Coulomb's exactly.
+  std::vector<ContactInterfaceForce> interface_forces(const State& s, const std::vector<Interface>& ifs) const {
+    std::vector<ContactInterfaceForce> out(ifs.size());
+    std::vector<double> moment_n(ifs.size(), 0.0);
+    std::vector<Eigen::Vector3d> moment_p(ifs.size(), Eigen::Vector3d::Zero());
+    std::vector<int> loaded(ifs.size(), 0);
+    for (size_t k = 0; k < m_.pts.size(); ++k) {
+      const ContactPoint& c = m_.pts[k];
+      ContactInterfaceForce& F = out[size_t(c.iface)];
+      ++F.points;
+      const Eigen::Vector3d d = relative(c, s.x);
+      const double fn = c.kn * std::max(-(gap_scale_ * c.gap0 + c.n.dot(d)), 0.0);
+      if (fn <= 0) {
+        ++F.open_points;
+        continue;
+      }
+      ++loaded[size_t(c.iface)];
+      const Eigen::Vector2d z(c.t1.dot(d) - s.slip[k].x(), c.t2.dot(d) - s.slip[k].y());
+      const double r = z.norm(), ft = std::min(c.kt * r, m_.mu * fn);
+      F.sliding_points += c.kt * r >= m_.mu * fn * (1 - 1e-6);
+      Eigen::Vector3d f = fn * c.n;
+      if (r > 0) f -= ft * (z.x() * c.t1 + z.y() * c.t2) / r;
+      F.resultant += f;
+      moment_n[size_t(c.iface)] += fn;
+      moment_p[size_t(c.iface)] += fn * c.p;
+    }
+    for (size_t i = 0; i < ifs.size(); ++i) {
+      ContactInterfaceForce& F = out[i];
+      const Interface& I = ifs[i];
+      F.normal_N = F.resultant.dot(I.normal);
+      F.shear_N = (F.resultant - F.normal_N * I.normal).norm();
+      F.centre_of_pressure = moment_n[i] > 0 ? Eigen::Vector3d(moment_p[i] / moment_n[i]) : I.centroid;
+      F.eccentricity = I.area > 0 ? (F.centre_of_pressure - I.centroid).norm() / std::sqrt(I.area) : 0.0;
+      F.hinge = loaded[i] > 0 && F.open_points > 0;
+      F.sliding = loaded[i] > 0 && F.sliding_points == loaded[i];
+    }
+    return out;
+  }
+
   // Fraction of the joint gaps open now (the gap phase ramps it from 0 to 1).
   void set_gap_scale(double s) { gap_scale_ = s; }
 
@@ -524,6 +569,7 @@ ContactResult solve_contact(const gen::BlockAssembly& as, const std::vector<Inte
   res.max_displacement_m = S.max_displacement(st.x);
   res.max_displacement_rel = res.max_displacement_m / m.L;
   S.census(st, res.open_contacts, res.sliding_contacts);
+  if (end.failed == Solver::Outcome::Converged || g.reached > 0) res.forces = S.interface_forces(st, ifs);
   res.load_status = "not_run";
   if (res.stands && pattern != LoadPattern::None) {
     // λ from 1/64 W (or 1/64 of each weight), to a relative precision of 2^-bisections

@@ -70,6 +70,18 @@ struct ContactOptions {
   int bisections = 14;                  ///< collapse load to 2^-bisections relative (increments halved until then)
 };
 
+/// One interface's share of the contact state: the forces of its contact points on block a (the
+/// interface's `a`; b, or the support, gets the opposite), summed.
+struct ContactInterfaceForce {
+  Eigen::Vector3d resultant = Eigen::Vector3d::Zero();  ///< on block a [N]
+  Eigen::Vector3d centre_of_pressure = Eigen::Vector3d::Zero();  ///< normal-force weighted mean of its points
+  double normal_N = 0.0, shear_N = 0.0;  ///< along the interface normal / |in-plane part| of the resultant
+  double eccentricity = 0.0;            ///< |centre of pressure − polygon centroid| / sqrt(area)
+  int points = 0, open_points = 0, sliding_points = 0;
+  bool hinge = false;                   ///< loaded, with some of its points open (the joint opens about a line)
+  bool sliding = false;                 ///< loaded, and every loaded point slips at μ f_n (the joint slides as a whole)
+};
+
 struct ContactResult {
   /// "stands" (full gravity, converged, small displacements), "collapses" (a mechanism under
   /// self-weight), "not_converged" (the friction fixed point or Newton did not settle)
@@ -90,6 +102,11 @@ struct ContactResult {
   double load_factor = 0.0;             ///< largest λ with a converged equilibrium
   std::vector<int> collapse_blocks;     ///< moving most at the first failing λ
   int contact_points = 0, open_contacts = 0, sliding_contacts = 0;  ///< at the last converged state
+  /// Per interface (the order of `interfaces`), at the last converged state under self-weight
+  /// (before any load; gravity_reached of it when it collapses; with joint gaps, at the gap
+  /// reached): what Bullet's contact forces and the LP's interface forces can be compared with.
+  /// Empty when no gravity step converged.
+  std::vector<ContactInterfaceForce> forces;
   int newton_iterations = 0, factorizations = 0;
   double solve_s = 0.0;
 };

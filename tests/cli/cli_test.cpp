@@ -285,7 +285,7 @@ TEST(Verify, ArchVerdictsAndLoadFactor) {
 // interfaces.json against statics: the resultants the supports give the blocks add up to the
 // total weight (self-weight) or to (1 + λ) times it (a vertical point load of λ × weight), with
 // no net horizontal force; every block's own interfaces balance its share; states match the
-// report's hinge and sliding counts.
+// report's hinge and sliding counts. The contact verdict's forces (self-weight) add up to W.
 TEST(Verify, InterfacesFileIsAnEquilibriumOfTheWholeArch) {
   const std::string scene = masonry::test::scene_path("arch.json");
   for (const std::string load : {"none", "point:5"}) {
@@ -297,14 +297,23 @@ TEST(Verify, InterfacesFileIsAnEquilibriumOfTheWholeArch) {
     ASSERT_TRUE(j["forces_valid"].get<bool>());
     const double W = j["total_weight_N"].get<double>(), lambda = load == "none" ? 0.0 : j["load_factor"].get<double>();
     EXPECT_NEAR(W, rep["total_weight_N"].get<double>(), 1e-9 * W);
-    double sum[3] = {0, 0, 0};
+    double sum[3] = {0, 0, 0}, contact_sum[3] = {0, 0, 0};
     int hinges = 0, sliding = 0;
+    ASSERT_TRUE(j.contains("contact")) << "the contact verdict's forces";
+    EXPECT_EQ(j["contact"]["status"], rep["contact"]["status"]);
     for (const auto& f : j["interfaces"]) {
       hinges += f["state"] == "hinge", sliding += f["state"] == "sliding";
       ASSERT_GE(f["polygon"].size(), 3u);
+      ASSERT_TRUE(f.contains("contact"));
+      EXPECT_GE(f["contact"]["normal_N"].get<double>(), -1e-9 * W) << "no tension";
       if (!f["b"].is_null()) continue;  // a block against a support: the support's push on the block
       for (int k = 0; k < 3; ++k) sum[k] += f["resultant_N"][size_t(k)].get<double>();
+      for (int k = 0; k < 3; ++k) contact_sum[k] += f["contact"]["resultant_N"][size_t(k)].get<double>();
     }
+    // the contact forces are those under self-weight, whatever load the LP solved
+    EXPECT_NEAR(contact_sum[0], 0.0, 1e-6 * W) << load;
+    EXPECT_NEAR(contact_sum[1], 0.0, 1e-6 * W) << load;
+    EXPECT_NEAR(contact_sum[2], W, 1e-6 * W) << load;
     EXPECT_NEAR(sum[0], 0.0, 1e-6 * W) << load;
     EXPECT_NEAR(sum[1], 0.0, 1e-6 * W) << load;
     EXPECT_NEAR(sum[2], (1 + lambda) * W, 1e-6 * W) << load;
