@@ -23,7 +23,7 @@ SimulationSpec read_simulation(const Json& j, const Reader& r) {
   r.known(sim, "/simulation",
           {"preset", "friction", "time_step", "iterations", "gravity_ramp", "ramp_damping", "settle", "formwork_lower",
            "formwork_strike", "collapse_displacement", "load_rate", "max_load_factor", "tilt_rate", "max_tilt",
-           "sleeping", "margin", "friction_anchors", "protocol", "load_block", "sample_rate", "aftermath", "quasi_static_release", "convex_tolerance", "verdict_after_ramp", "max_ramp_settlement", "supported_blocks", "sat_cache", "sat_bound_apart", "settle_rest_window", "friction_model", "contact_stiffness", "contact_damping"});
+           "sleeping", "margin", "friction_anchors", "protocol", "load_block", "sample_rate", "aftermath", "quasi_static_release", "convex_tolerance", "verdict_after_ramp", "max_ramp_settlement", "supported_blocks", "sat_cache", "sat_bound_apart", "settle_rest_window", "friction_model", "contact_stiffness", "contact_damping", "line_contacts"});
   try {
     spec.settings = preset(r.str(sim, "preset", "/simulation", "screening"));
   } catch (const InvalidInput& e) {
@@ -56,6 +56,7 @@ SimulationSpec read_simulation(const Json& j, const Reader& r) {
   s.world.sat_bound_apart = r.boolean(sim, "sat_bound_apart", P, s.world.sat_bound_apart);
   s.contact_stiffness = r.num(sim, "contact_stiffness", P, s.contact_stiffness, 0.0, 1e12);
   s.contact_damping_ratio = r.num(sim, "contact_damping", P, s.contact_damping_ratio, 0.0, 1e3);
+  s.line_contacts = r.boolean(sim, "line_contacts", P, s.line_contacts);
   {
     const std::string fm = r.str(sim, "friction_model", P, s.world.disk_friction ? "disk" : "box");
     if (fm != "box" && fm != "disk") r.fail("/simulation/friction_model", "expected box or disk");

@@ -1,5 +1,6 @@
 #include "sim/protocols.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -154,6 +155,9 @@ struct Scene {
       x0.push_back(world.state(blocks.back()).position);
       weight += world.mass(blocks.back()) * g;
     }
+    if (!s.line_contacts)
+      for (const auto& [i, j] : line_contact_pairs(a))
+        world.ignore_contacts_until_moved(blocks[size_t(i)], blocks[size_t(j)], s.collapse_displacement * L);
   }
   static WorldDef make_def(const Assembly& a, const SimSettings& s) {
     WorldDef d = s.world;
@@ -456,6 +460,40 @@ TiltReport run_tilt(const Assembly& a, const SimSettings& s, Recording* rec) {
   }
   r.wall_s = seconds_since(t0);
   return r;
+}
+
+std::vector<std::pair<int, int>> line_contact_pairs(const gen::BlockAssembly& a, double tolerance) {
+  const double tol = tolerance * a.characteristic_length_m;
+  const size_t n = a.blocks.size();
+  std::vector<Eigen::AlignedBox3d> box(n);
+  for (size_t b = 0; b < n; ++b) {
+    for (Eigen::Index k = 0; k < a.blocks[b].vertices.rows(); ++k) box[b].extend(a.blocks[b].vertices.row(k).transpose());
+    box[b].min().array() -= tol, box[b].max().array() += tol;
+  }
+  std::vector<std::pair<int, int>> out;
+  std::vector<Eigen::Vector3d> shared;
+  for (size_t i = 0; i < n; ++i)
+    for (size_t j = i + 1; j < n; ++j) {
+      if (!box[i].intersects(box[j])) continue;
+      const Eigen::MatrixX3d &P = a.blocks[i].vertices, &Q = a.blocks[j].vertices;
+      shared.clear();
+      for (Eigen::Index p = 0; p < P.rows(); ++p)
+        for (Eigen::Index q = 0; q < Q.rows(); ++q)
+          if ((P.row(p) - Q.row(q)).norm() <= tol) {
+            shared.push_back(P.row(p).transpose());
+            break;
+          }
+      if (shared.empty()) continue;
+      // a face: three shared vertices off one line
+      bool face = false;
+      for (size_t k = 1; k < shared.size() && !face; ++k) {
+        const Eigen::Vector3d u = shared[k] - shared[0];
+        if (u.norm() <= tol) continue;
+        for (size_t m = k + 1; m < shared.size() && !face; ++m) face = u.cross(shared[m] - shared[0]).norm() > tol * u.norm();
+      }
+      if (!face) out.emplace_back(int(i), int(j));
+    }
+  return out;
 }
 
 }  // namespace masonry::sim

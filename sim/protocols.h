@@ -54,6 +54,13 @@ struct SimSettings {
   /// (WorldDef::contact_stiffness). Scene keys simulation.contact_stiffness, .contact_damping.
   double contact_stiffness = 0.0;
   double contact_damping_ratio = 1.0;
+  /// false: blocks that touch in the designed geometry only along an edge or at a corner
+  /// (line_contact_pairs: diagonal neighbours at a vertex of four blocks, whose joint axes meet)
+  /// do not push on each other until one of them has moved by collapse_displacement × L; the
+  /// static verdicts have no interface there (zero area), Bullet's hulls meet along that line
+  /// and can carry thrust through it. true (default): Bullet's own contacts. Scene key
+  /// simulation.line_contacts.
+  bool line_contacts = true;
   double convex_tolerance = 0.5;           // blocks are simulated as their convex hulls; blocks whose
                                            // concavity (max depth of a vertex outside a face plane
                                            // over the block size) exceeds this are rejected. Shell
@@ -136,6 +143,11 @@ struct TiltReport {
   bool collapsed = false;
   double wall_s = 0.0;
 };
+
+/// Block pairs that touch in the designed geometry only along an edge or at a corner: they share
+/// one or two vertices (within `tolerance` × the characteristic length) and no face (three
+/// vertices or more, not on one line). Pairs (i, j), i < j, sorted.
+std::vector<std::pair<int, int>> line_contact_pairs(const gen::BlockAssembly& a, double tolerance = 1e-7);
 
 /// Clean start (issue 18): the blocks placed on supports and formwork as every protocol places
 /// them (the formwork removed first under the quasi-static release, as release() does), gravity

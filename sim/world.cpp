@@ -3,7 +3,9 @@
 #include <btBulletDynamicsCommon.h>
 
 #include <Eigen/Eigenvalues>
+#include <functional>
 #include <stdexcept>
+#include <unordered_map>
 #include <vector>
 #include "generator/core/errors.h"
 #include "sim/sat_cache.h"
@@ -23,6 +25,18 @@ Eigen::Vector3d eig(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
 // (notes/bullet-module.md, "Isotropic friction"). Everything else is Bullet's own
 // solveSingleIteration (the non-interleaved order, no randomisation: the modes World uses);
 // other solver modes fall back to it unchanged.
+// Bullet's dispatcher with pairs of bodies kept apart: `skip(i, j)` (user indices) says whether a
+// pair is to be left out of the narrow phase this step (World::ignore_contacts_until_moved).
+class FilteredDispatcher : public btCollisionDispatcher {
+ public:
+  using btCollisionDispatcher::btCollisionDispatcher;
+  std::function<bool(int, int)> skip;
+  bool needsCollision(const btCollisionObject* a, const btCollisionObject* b) override {
+    if (skip && skip(a->getUserIndex(), b->getUserIndex())) return false;
+    return btCollisionDispatcher::needsCollision(a, b);
+  }
+};
+
 class DiskFrictionSolver : public btSequentialImpulseConstraintSolver {
  public:
   bool disk = false;
@@ -105,7 +119,7 @@ struct World::Impl {
   WorldDef def;
   btDefaultCollisionConfiguration config;
   CachedSatCreateFunc cached_sat;  // outlives the dispatcher's algorithms
-  btCollisionDispatcher dispatcher{&config};
+  FilteredDispatcher dispatcher{&config};
   btDbvtBroadphase broadphase;
   DiskFrictionSolver solver;
   btDiscreteDynamicsWorld world{&dispatcher, &broadphase, &solver, &config};
@@ -122,6 +136,30 @@ struct World::Impl {
   std::vector<std::unique_ptr<btCollisionShape>> extra_shapes;
   std::vector<std::unique_ptr<btRigidBody>> extra_bodies;
   double time = 0.0;
+  // pairs (lower user index << 32 | higher) kept apart while both bodies are within the distance
+  // [m] of their initial poses
+  std::unordered_map<std::uint64_t, double> kept_apart;
+  static std::uint64_t pair_key(int i, int j) {
+    return (std::uint64_t(std::uint32_t(std::min(i, j))) << 32) | std::uint32_t(std::max(i, j));
+  }
+  // how far any point of body i has moved from its initial pose: translation + rotation × radius
+  double moved(int i) const {
+    const Body& b = bodies[size_t(i)];
+    const btTransform& t = b.body->getCenterOfMassTransform();
+    btVector3 c;
+    btScalar r;
+    b.body->getCollisionShape()->getBoundingSphere(c, r);
+    const btQuaternion dq = t.getRotation() * b.initial.getRotation().inverse();
+    return (t.getOrigin() - b.initial.getOrigin()).length() + std::abs(dq.getAngleShortestPath()) * (r + c.length());
+  }
+  bool skip(int i, int j) {
+    if (kept_apart.empty() || i < 0 || j < 0) return false;
+    const auto it = kept_apart.find(pair_key(i, j));
+    if (it == kept_apart.end()) return false;
+    if (moved(i) <= it->second && moved(j) <= it->second) return true;
+    kept_apart.erase(it);  // from now on the pair collides
+    return false;
+  }
   ~Impl() {
     for (auto& b : bodies)
       if (b.in_world) world.removeRigidBody(b.body.get());
@@ -145,6 +183,7 @@ World::World(const WorldDef& def) : impl_(std::make_unique<Impl>()) {
   if (!(def.contact_stiffness >= 0)) throw InvalidInput("contact stiffness must be >= 0");
   if (!(def.contact_damping_ratio >= 0)) throw InvalidInput("contact damping ratio must be >= 0");
   impl_->def = def;
+  impl_->dispatcher.skip = [impl = impl_.get()](int i, int j) { return impl->skip(i, j); };
   auto& w = impl_->world;
   w.setGravity(bt(def.gravity));
   auto& si = w.getSolverInfo();
@@ -278,6 +317,15 @@ void World::remove(BodyId id) {
   for (auto& o : impl_->bodies)  // bodies resting on it must notice
     if (o.in_world && o.kind == BodyKind::Dynamic) o.body->activate(true);
 }
+
+void World::ignore_contacts_until_moved(BodyId a, BodyId b, double distance_m) {
+  impl_->at(a), impl_->at(b);  // both must exist
+  if (a.index == b.index) throw InvalidInput("ignore_contacts_until_moved: a body and itself");
+  if (!(distance_m >= 0)) throw InvalidInput("ignore_contacts_until_moved: distance must be >= 0");
+  impl_->kept_apart[Impl::pair_key(int(a.index), int(b.index))] = distance_m;
+}
+
+int World::pairs_kept_apart() const { return static_cast<int>(impl_->kept_apart.size()); }
 
 void World::set_gravity(const Eigen::Vector3d& g) {
   impl_->world.setGravity(bt(g));

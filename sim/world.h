@@ -88,6 +88,13 @@ class World {
   void set_kinematic_offset(BodyId id, const Eigen::Vector3d& offset);
   /// Takes a body out of the world (formwork removal).
   void remove(BodyId id);
+  /// The pair a, b does not collide while both bodies are within `distance_m` of their initial
+  /// poses (any point: translation + rotation × bounding radius; INFINITY: never); once either
+  /// moves farther, it collides as any other from then on. For blocks that touch in the designed
+  /// geometry only along an edge or at a corner (SimSettings::line_contacts).
+  void ignore_contacts_until_moved(BodyId a, BodyId b, double distance_m);
+  /// Pairs still kept apart by ignore_contacts_until_moved.
+  int pairs_kept_apart() const;
   void set_gravity(const Eigen::Vector3d& g);
   /// Linear and angular damping [1/s] of every dynamic body.
   void set_damping(double linear, double angular);

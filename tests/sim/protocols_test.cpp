@@ -27,6 +27,33 @@ TEST(MassProperties, BoxIsExact) {
   EXPECT_TRUE(gen::is_convex(b));
 }
 
+// Line contacts: in an n × n grid of unit boxes, face neighbours share four vertices (a face),
+// diagonal neighbours two (the vertical edge where four boxes meet): (n − 1)² such vertices, two
+// diagonal pairs each. A box on one corner of another (one shared point) is a pair; one 1e-3
+// apart is none. (A test on shared vertices: two blocks meeting along a face without sharing
+// its corners, a T-junction, would count as a line; a pattern's joints share both ends.)
+TEST(LineContacts, DiagonalNeighboursOfAGridTouchAlongALine) {
+  for (const int n : {2, 3, 4}) {
+    gen::BlockAssembly a;
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) a.blocks.push_back(gen::box_block({double(i), double(j), 0}, {i + 1.0, j + 1.0, 0.5}));
+    const auto pairs = line_contact_pairs(a);
+    EXPECT_EQ(pairs.size(), size_t(2 * (n - 1) * (n - 1))) << n;
+    for (const auto& [p, q] : pairs) {
+      const int di = std::abs(p / n - q / n), dj = std::abs(p % n - q % n);
+      EXPECT_TRUE(di == 1 && dj == 1) << "diagonal: " << p << " " << q;
+      EXPECT_LT(p, q);
+    }
+  }
+  gen::BlockAssembly c;
+  c.blocks.push_back(gen::box_block({0, 0, 0}, {1, 1, 1}));
+  c.blocks.push_back(gen::box_block({1, 1, 1}, {2, 2, 2}));        // corner to corner
+  c.blocks.push_back(gen::box_block({1.001, -1, 0}, {2, 0, 1}));   // 1e-3 away from block 0
+  const auto pairs = line_contact_pairs(c);
+  ASSERT_EQ(pairs.size(), 1u);
+  EXPECT_EQ(pairs[0], std::make_pair(0, 1));
+}
+
 TEST(MassProperties, ArchVoussoirsSumToRingVolume) {
   ArchParams p;
   p.extrados_samples = 64;

@@ -117,5 +117,40 @@ TEST(World, CompliantContactsCompressLikeSpringsInSeries) {
   EXPECT_THROW(World{bad}, std::invalid_argument);
 }
 
+// A pair kept apart passes through each other until one has moved by the distance given, then
+// collides like any other: a box dropped onto a box it ignores falls through its top face and
+// is stopped (pushed back out) once it has fallen the distance; one ignored for good falls onto
+// the ground beneath.
+TEST(World, APairKeptApartCollidesOnceEitherBodyHasMoved) {
+  for (const double keep : {0.1, double(INFINITY)}) {
+    WorldDef def;
+    def.time_step_s = 1.0 / 1000.0;
+    World w(def);
+    w.add_ground(0.0);
+    const BodyId lower = w.add_box({0.5, 0.5, 0.5}, 100.0, {0, 0, 0.5});
+    const BodyId upper = w.add_box({0.2, 0.2, 0.2}, 1.0, {0, 0, 1.2});  // resting on the lower one
+    w.ignore_contacts_until_moved(lower, upper, keep);
+    EXPECT_EQ(w.pairs_kept_apart(), 1);
+    double lowest = INFINITY;
+    for (int k = 0; k < 2000; ++k) {
+      w.step();
+      lowest = std::min(lowest, w.state(upper).position.z());
+    }
+    if (std::isfinite(keep)) {
+      EXPECT_EQ(w.pairs_kept_apart(), 0) << "released once it had moved";
+      EXPECT_LT(lowest, 1.2 - 0.9 * keep) << "it fell into the lower box first";
+      EXPECT_GT(lowest, 1.2 - 2 * keep) << "and was stopped there";
+      EXPECT_GT(w.state(upper).position.z(), 1.2 - keep) << "pushed back out onto its top";
+    } else {
+      EXPECT_EQ(w.pairs_kept_apart(), 1);
+      EXPECT_NEAR(w.state(upper).position.z(), 0.2, 0.01) << "through the lower box onto the ground";
+    }
+  }
+  World w;
+  const BodyId a = w.add_box({0.1, 0.1, 0.1}, 1.0, {0, 0, 0});
+  EXPECT_THROW(w.ignore_contacts_until_moved(a, a, 1.0), std::invalid_argument);
+  EXPECT_THROW(w.ignore_contacts_until_moved(a, BodyId{7}, 1.0), std::out_of_range);  // as every World call on an unknown body
+}
+
 }  // namespace
 }  // namespace masonry::sim
