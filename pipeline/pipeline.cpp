@@ -20,6 +20,7 @@
 #include "generator/core/json_reader.h"
 #include "generator/tna/metrics.h"
 #include "sim/shell_physics.h"
+#include "verify/kinematics.h"
 
 namespace masonry::pipeline {
 namespace {
@@ -346,6 +347,13 @@ GeneratedSimulation run_generated_simulation(const gen::Scene& sc, const BlocksS
 // above Bullet's (notes/static-verdicts.md), and each step costs seconds on a few hundred blocks.
 constexpr int kStaticLoadSteps = 12;
 
+// ": a, b, c …" (the first `n` of `ids`), or nothing when empty.
+static std::string id_list(const std::vector<std::string>& ids, size_t n) {
+  std::string out;
+  for (size_t k = 0; k < std::min(n, ids.size()); ++k) out += (k ? ", " : ": ") + ids[k];
+  return ids.size() > n ? out + " …" : out;
+}
+
 GeneratedStatic run_generated_static(const gen::Scene& sc, const BlocksStage& b, const sim::SimulationSpec& spec,
                                      const RunOptions& ro, const verify::RbeOptions& lp) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -367,8 +375,15 @@ GeneratedStatic run_generated_static(const gen::Scene& sc, const BlocksStage& b,
     if (!g.isolated_blocks.empty())
       ro.warn(sc.path, {std::to_string(g.isolated_blocks.size()) + " blocks share no planar interface with anything (first: block " +
                         std::to_string(g.isolated_blocks[0]) + "): the static verdicts see them fall"});
+    for (const auto& d : verify::drop_out_blocks(g.assembly.assembly, g.interfaces))
+      if (d.joints > 0) g.drop_out_blocks.push_back({tb[size_t(d.block)], std::acos(std::clamp(-d.direction.z(), -1.0, 1.0)) * 180 / M_PI});
+    std::stable_sort(g.drop_out_blocks.begin(), g.drop_out_blocks.end(),
+                     [](const auto& p, const auto& q) { return p.angle_deg < q.angle_deg; });
+    std::vector<std::string> steepest;
+    for (const auto& d : g.drop_out_blocks) steepest.push_back(std::to_string(d.block) + " (" + std::to_string(int(std::lround(d.angle_deg))) + "°)");
     ro.log("static verdicts: " + std::to_string(g.interfaces.size()) + " interfaces, " +
-           std::to_string(g.assembly.assembly.blocks.size()) + " blocks");
+           std::to_string(g.assembly.assembly.blocks.size()) + " blocks, " + std::to_string(g.drop_out_blocks.size()) +
+           " of them can drop out of their joints (held by friction alone; steepest first" + id_list(steepest, 6) + ")");
     const auto& a = g.assembly.assembly;
     verify::RbeOptions down = lp, up = lp;
     down.gravity_sign = 1, up.gravity_sign = -1;

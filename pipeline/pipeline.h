@@ -142,6 +142,14 @@ struct GeneratedStatic {
   sim::GeneratedAssembly assembly;       ///< the same bodies as the simulation's (abutments, fixed springers)
   std::vector<verify::Interface> interfaces;
   std::vector<int> isolated_blocks;      ///< shell block ids without any interface (a geometry defect)
+  /// Shell block ids that can translate out of their joints downward, held by friction alone
+  /// (verify/kinematics.h: the ones Bullet's load path may leave unclamped while the contact
+  /// verdict's elastic joints keep them wedged).
+  struct DropOut {
+    int block = -1;                      ///< shell block id
+    double angle_deg = 0.0;              ///< its steepest drop direction from straight down
+  };
+  std::vector<DropOut> drop_out_blocks;  ///< steepest first
   int load_block = -1;                   ///< shell block id (parts.json) under the point load: the simulation's
   verify::RbeResult lp, lp_loaded;       ///< rigid-block LP: self-weight; point load on load_block
   verify::RbeResult lp_reversed;         ///< the LP with gravity reversed (feasible: locked-in forces, no certificate)

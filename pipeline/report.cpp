@@ -260,10 +260,17 @@ void add_static_summary(Json& r, const GeneratedStatic& st) {
   r["static"] = static_report(st);
 }
 
+static Json drop_out_json(const std::vector<GeneratedStatic::DropOut>& d) {
+  Json a = Json::array();
+  for (const auto& x : d) a.push_back({{"block", x.block}, {"angle_from_vertical_deg", x.angle_deg}});
+  return a;
+}
+
 Json static_report(const GeneratedStatic& st) {
   if (!st.error.empty()) return {{"error", st.error}};
   return {{"interfaces", st.interfaces.size()},
           {"isolated_blocks", st.isolated_blocks},
+          {"drop_out_blocks", drop_out_json(st.drop_out_blocks)},
           {"load_block", st.load_block},
           {"lp",
            {{"status", st.lp.status},

@@ -47,7 +47,7 @@ gtest_discover_tests(cli_tests DISCOVERY_TIMEOUT 60)
 add_test(NAME gltf_validator.collapse_glb
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/web/check_glb.sh $<TARGET_FILE:masonry> ${PROJECT_SOURCE_DIR})
 
-add_executable(verify_tests verify/rbe_test.cpp verify/contact_test.cpp verify/bullet_lp_test.cpp)
+add_executable(verify_tests verify/rbe_test.cpp verify/contact_test.cpp verify/bullet_lp_test.cpp verify/kinematics_test.cpp)
 target_link_libraries(verify_tests PRIVATE masonry::verify masonry::sim GTest::gtest_main)
 masonry_set_warnings(verify_tests)
 gtest_discover_tests(verify_tests DISCOVERY_TIMEOUT 60)

@@ -342,6 +342,13 @@ TEST(Verify, TargetSceneGetsBothStaticVerdictsOnItsGeneratedBlocks) {
   const auto& st = rep["static"];
   ASSERT_FALSE(st.contains("error")) << st["error"];
   EXPECT_TRUE(st["isolated_blocks"].empty());
+  ASSERT_TRUE(st["drop_out_blocks"].is_array());
+  double last = 0;
+  for (const auto& d : st["drop_out_blocks"]) {  // steepest first, all within 60° of straight down
+    EXPECT_GE(d["angle_from_vertical_deg"].get<double>(), last);
+    last = d["angle_from_vertical_deg"].get<double>();
+    EXPECT_LE(last, 60.0 + 1e-9);
+  }
   EXPECT_GE(st["interfaces"].get<int>(), rep["blocks"].get<int>()) << "a dome's blocks touch several neighbours each";
   EXPECT_TRUE(rep["static_equilibrium"].get<bool>());
   EXPECT_TRUE(rep["contact_stands"].get<bool>()) << st["contact"]["status"] << " " << st["contact"]["diagnostic"];
