@@ -1,6 +1,8 @@
 // masonry verify SCENE.json --out DIR [--load none|point[:BLOCK]|tilt]: rigid-block equilibrium (LP)
 // of an assembly scene; on a target scene: fit → blocks → the LP and the quasi-static contact
 // verdict on the generated blocks (no Bullet).
+#include <thread>
+
 #include "cli/commands.h"
 #include "pipeline/outputs.h"
 #include "pipeline/report.h"
@@ -45,7 +47,8 @@ int run_verify_target(const VerifyArgs& a, const std::string& text) {
   gen::TessellationOptions to = fit.scene.blocks;
   to.form_spacing = pipeline::form_spacing(fit);
   const pipeline::BlocksStage b = pipeline::run_blocks(fit.scene, *pipeline::fitted_surface(fit), to, fit.scene.print_scale, spec, ro);
-  const pipeline::GeneratedStatic st = pipeline::run_generated_static(fit.scene, b, spec, ro, lp_options(a));
+  const pipeline::GeneratedStatic st = pipeline::run_generated_static(fit.scene, b, spec, ro, lp_options(a),
+                                                                          int(std::thread::hardware_concurrency()));
   pipeline::Json r = pipeline::blocks_report(pipeline::fit_report(fit, "verify"), b);
   r["command"] = "verify";
   pipeline::add_static_summary(r, st);

@@ -355,7 +355,8 @@ static std::string id_list(const std::vector<std::string>& ids, size_t n) {
 }
 
 GeneratedStatic run_generated_static(const gen::Scene& sc, const BlocksStage& b, const sim::SimulationSpec& spec,
-                                     const RunOptions& ro, const verify::RbeOptions& lp) {
+                                     const RunOptions& ro, const verify::RbeOptions& lp, int threads) {
+  threads = std::max(1, threads);
   const auto t0 = std::chrono::steady_clock::now();
   GeneratedStatic g;
   try {
@@ -398,27 +399,53 @@ GeneratedStatic run_generated_static(const gen::Scene& sc, const BlocksStage& b,
         ro.log(std::string("contact: ") + phase + " " + fmt(p) + (std::string(phase) == "gravity" ? " g " : " W ") +
                outcome + " (" + std::to_string(newton) + " Newton steps)");
       };
-    g.contact = verify::solve_contact(a, g.interfaces, verify::LoadPattern::PointLoad, load, co);
-    verify::ContactOptions cup;
-    cup.gravity_sign = -1;
-    g.contact_reversed = verify::solve_contact(a, g.interfaces, verify::LoadPattern::None, -1, cup);
+    {
+      verify::ContactOptions cup;
+      cup.gravity_sign = -1;
+      auto reversed = [&] { return verify::solve_contact(a, g.interfaces, verify::LoadPattern::None, -1, cup); };
+      std::future<verify::ContactResult> rev;
+      if (threads > 1) rev = std::async(std::launch::async, reversed);
+      g.contact = verify::solve_contact(a, g.interfaces, verify::LoadPattern::PointLoad, load, co);
+      g.contact_reversed = threads > 1 ? rev.get() : reversed();
+    }
     g.sanity_failed = g.contact_reversed.stands;
-    // friction margin: the smallest μ at which the contact model still stands under self-weight
-    // (bisection, 7 steps: to μ/128), with the blocks that move first just below it
+    // friction margin: the smallest μ at which the contact model still stands under self-weight,
+    // to μ/243 in five rounds of thirds, with the blocks that move first just below it. Each
+    // round tries m1 < m2 inside (lo, hi): hi becomes the lowest of them that stands. m2 matters
+    // only when m1 falls, so one thread solves m1 first and m2 only then; with two, both at once.
+    // Either way the same answer.
     if (g.contact.stands && a.friction > 0) {
       const auto tm = std::chrono::steady_clock::now();
-      gen::BlockAssembly low = a;
+      auto solve_at = [&](double mu) {
+        gen::BlockAssembly low = a;
+        low.friction = mu;
+        return verify::solve_contact(low, g.interfaces, verify::LoadPattern::None);
+      };
+      auto say = [&](int round, double mu, const verify::ContactResult& c) {
+        ro.log("contact: friction margin " + std::to_string(round) + "/5: μ " + fmt(mu) + (c.stands ? " stands" : " falls") + " (" +
+               std::to_string(c.newton_iterations) + " Newton steps, " + fmt(c.solve_s) + " s)");
+      };
       double lo = 0, hi = a.friction;
-      for (int k = 0; k < 7; ++k) {
-        low.friction = 0.5 * (lo + hi);
-        const verify::ContactResult c = verify::solve_contact(low, g.interfaces, verify::LoadPattern::None);
-        ro.log("contact: friction margin " + std::to_string(k + 1) + "/7: μ " + fmt(low.friction) + (c.stands ? " stands" : " falls") +
-               " (" + std::to_string(c.newton_iterations) + " Newton steps, " + fmt(c.solve_s) + " s)");
-        if (c.stands) {
-          hi = low.friction;
+      for (int round = 1; round <= 5; ++round) {
+        const double m1 = lo + (hi - lo) / 3, m2 = lo + 2 * (hi - lo) / 3;
+        std::future<verify::ContactResult> at_m2;
+        if (threads > 1) at_m2 = std::async(std::launch::async, solve_at, m2);
+        const verify::ContactResult c1 = solve_at(m1);
+        say(round, m1, c1);
+        if (c1.stands) {
+          hi = m1;
+          if (threads > 1) at_m2.wait();  // not needed
+          continue;
+        }
+        lo = m1;
+        g.friction_margin_blocks = c1.first_moving;
+        const verify::ContactResult c2 = threads > 1 ? at_m2.get() : solve_at(m2);
+        say(round, m2, c2);
+        if (c2.stands) {
+          hi = m2;
         } else {
-          lo = low.friction;
-          g.friction_margin_blocks = c.first_moving;
+          lo = m2;
+          g.friction_margin_blocks = c2.first_moving;
         }
       }
       g.min_friction = hi;
@@ -469,7 +496,10 @@ TargetRun run_target(const std::string& text, const std::string& path, const Run
   if (r.verdicts_concurrent) {
     // The statics read the blocks and the spec and write only their own result; Bullet gets its
     // own copy of the spec. An exception in either thread comes out of get() here.
-    std::future<GeneratedStatic> statics = std::async(std::launch::async, [&, spec] { return run_generated_static(sc, *r.blocks, spec, ro); });
+    std::future<GeneratedStatic> statics = std::async(std::launch::async, [&, spec] {
+      // Bullet has one core; the contact solves may use the others
+      return run_generated_static(sc, *r.blocks, spec, ro, {}, int(std::thread::hardware_concurrency()) - 1);
+    });
     try {
       r.simulation = run_generated_simulation(sc, *r.blocks, std::move(spec), ro);
     } catch (...) {
@@ -478,7 +508,7 @@ TargetRun run_target(const std::string& text, const std::string& path, const Run
     }
     r.statics = statics.get();
   } else {
-    r.statics = run_generated_static(sc, *r.blocks, spec, ro);
+    r.statics = run_generated_static(sc, *r.blocks, spec, ro, {}, int(std::thread::hardware_concurrency()));
     r.simulation = run_generated_simulation(sc, *r.blocks, std::move(spec), ro);
   }
   r.verdicts_wall_s = seconds_since(t0);

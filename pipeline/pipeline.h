@@ -156,11 +156,11 @@ struct GeneratedStatic {
   verify::ContactResult contact;         ///< quasi-static contact verdict with the point load grown to a mechanism
   verify::ContactResult contact_reversed;///< gravity reversed: must not stand (sanity)
   /// Smallest friction coefficient at which the contact model still stands under self-weight
-  /// (to μ/128; -1: not measured, the model does not stand at μ), and the shell blocks that move
-  /// first just below it.
+  /// (to μ/243: five rounds of thirds; -1: not measured, the model does not stand at μ), and the
+  /// shell blocks that move first just below it.
   double min_friction = -1.0;
   std::vector<int> friction_margin_blocks;
-  double friction_margin_s = 0.0;        ///< wall time of that search (7 gravity ramps of the contact model)
+  double friction_margin_s = 0.0;        ///< wall time of that search (5 rounds of one or two gravity ramps of the contact model)
   /// Empty, or why the verdicts could not run (e.g. non-planar joints with planar_joints off).
   std::string error;
   /// The contact model stood with gravity reversed: its verdicts are not to be trusted.
@@ -171,8 +171,12 @@ struct GeneratedStatic {
 /// simulation uses (spec: friction, supported blocks, load block). Never throws for geometry the
 /// verdicts cannot use: the reason goes to `error`.
 /// `lp`: the LP's options (solver, pyramid) for all three solves (gravity_sign is set per solve).
+/// `threads` (>= 1): how many contact solves may run at once. The verdict and its reversed-gravity
+/// check run side by side, and each round of the friction-margin search solves its two μ
+/// together. The results do not depend on it: the same solves either way (`run` passes 1 when
+/// the statics share the machine with Bullet).
 GeneratedStatic run_generated_static(const gen::Scene& sc, const BlocksStage& b, const sim::SimulationSpec& spec,
-                                     const RunOptions& ro, const verify::RbeOptions& lp = {});
+                                     const RunOptions& ro, const verify::RbeOptions& lp = {}, int threads = 1);
 
 // --- the whole job on a target scene (`masonry run`) --------------------------------------------
 
