@@ -85,6 +85,22 @@ void write_block_forces(gen::AtomicOutputDir& out, const FitStage& fit, const Bl
   out.write("block_forces.json", j.dump(1) + "\n");
 }
 
+namespace {
+
+// An interface's state as interfaces.json names it (the same rule for the LP's forces and the
+// contact verdict's), counted into `counts`.
+const char* interface_state(bool hinge, bool sliding, double normal_N, double tiny, int (&counts)[4]) {
+  const int s = hinge ? 1 : sliding ? 2 : normal_N <= tiny ? 3 : 0;
+  ++counts[s];
+  return std::array<const char*, 4>{"compressed", "hinge", "sliding", "unloaded"}[size_t(s)];
+}
+
+Json state_counts(const int (&c)[4]) {
+  return {{"compressed", c[0]}, {"hinge", c[1]}, {"sliding", c[2]}, {"unloaded", c[3]}};
+}
+
+}  // namespace
+
 void write_interfaces(gen::AtomicOutputDir& out, const gen::BlockAssembly& a, const std::vector<verify::Interface>& interfaces,
                       const verify::RbeResult& r, const std::string& load, const verify::ContactResult* contact) {
   const bool valid = r.forces_valid && r.forces.size() == interfaces.size();
@@ -106,9 +122,7 @@ void write_interfaces(gen::AtomicOutputDir& out, const gen::BlockAssembly& a, co
     if (valid) {
       const auto& F = r.forces[i];
       const double shear = (F.resultant - F.resultant.dot(I.normal) * I.normal).norm();
-      const int s = F.hinge ? 1 : F.sliding ? 2 : F.normal_N <= tiny ? 3 : 0;
-      ++counts[s];
-      e["state"] = std::array<const char*, 4>{"compressed", "hinge", "sliding", "unloaded"}[size_t(s)];
+      e["state"] = interface_state(F.hinge, F.sliding, F.normal_N, tiny, counts);
       e["normal_N"] = F.normal_N;
       e["shear_N"] = shear;
       e["resultant_N"] = {F.resultant.x(), F.resultant.y(), F.resultant.z()};
@@ -121,9 +135,7 @@ void write_interfaces(gen::AtomicOutputDir& out, const gen::BlockAssembly& a, co
     }
     if (with_contact) {
       const auto& C = contact->forces[i];
-      const int s = C.hinge ? 1 : C.sliding ? 2 : C.normal_N <= tiny ? 3 : 0;
-      ++contact_counts[s];
-      e["contact"] = {{"state", std::array<const char*, 4>{"compressed", "hinge", "sliding", "unloaded"}[size_t(s)]},
+      e["contact"] = {{"state", interface_state(C.hinge, C.sliding, C.normal_N, tiny, contact_counts)},
                       {"normal_N", C.normal_N},
                       {"shear_N", C.shear_N},
                       {"resultant_N", {C.resultant.x(), C.resultant.y(), C.resultant.z()}},
@@ -146,14 +158,13 @@ void write_interfaces(gen::AtomicOutputDir& out, const gen::BlockAssembly& a, co
             {"friction", a.friction},
             {"total_weight_N", r.total_weight_N},
             {"load_factor", load == "none" ? Json(nullptr) : Json(r.load_factor)},
-            {"counts", {{"compressed", counts[0]}, {"hinge", counts[1]}, {"sliding", counts[2]}, {"unloaded", counts[3]}}}};
+            {"counts", state_counts(counts)}};
   if (with_contact) {
     j["contact"] = {{"source", "the contact verdict's last converged state under self-weight (verify/contact.h): forces on block a; "
                                "hinge: loaded with some points open, sliding: every loaded point slips"},
                     {"status", contact->status},
                     {"gravity_reached", contact->gravity_reached},
-                    {"counts",
-                     {{"compressed", contact_counts[0]}, {"hinge", contact_counts[1]}, {"sliding", contact_counts[2]}, {"unloaded", contact_counts[3]}}}};
+                    {"counts", state_counts(contact_counts)}};
   }
   j["interfaces"] = list;
   out.write("interfaces.json", j.dump(1) + "\n");

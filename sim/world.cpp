@@ -16,15 +16,6 @@ namespace {
 btVector3 bt(const Eigen::Vector3d& v) { return btVector3(v.x(), v.y(), v.z()); }
 Eigen::Vector3d eig(const btVector3& v) { return {v.x(), v.y(), v.z()}; }
 
-// Bullet's sequential-impulse solver with one change when `disk` is set: a contact's two
-// friction rows are solved as Bullet solves them (each clamped to ±μ λ_n, a square), and then,
-// when the pair (λ1, λ2) lies outside the disk of radius μ λ_n, both are scaled back onto it
-// (the difference applied as impulses along each row, through Bullet's own row solver with both
-// limits at the target). So a contact carries at most μ λ_n in every direction, as Coulomb's
-// cone and the static verdicts' pyramid; the square's corners carried √2 μ λ_n
-// (notes/bullet-module.md, "Isotropic friction"). Everything else is Bullet's own
-// solveSingleIteration (the non-interleaved order, no randomisation: the modes World uses);
-// other solver modes fall back to it unchanged.
 // Bullet's dispatcher with pairs of bodies kept apart: `skip(i, j)` (user indices) says whether a
 // pair is to be left out of the narrow phase this step (World::ignore_contacts_until_moved).
 class FilteredDispatcher : public btCollisionDispatcher {
@@ -37,6 +28,15 @@ class FilteredDispatcher : public btCollisionDispatcher {
   }
 };
 
+// Bullet's sequential-impulse solver with one change when `disk` is set: a contact's two
+// friction rows are solved as Bullet solves them (each clamped to ±μ λ_n, a square), and then,
+// when the pair (λ1, λ2) lies outside the disk of radius μ λ_n, both are scaled back onto it
+// (the difference applied as impulses along each row, through Bullet's own row solver with both
+// limits at the target). So a contact carries at most μ λ_n in every direction, as Coulomb's
+// cone and the static verdicts' pyramid; the square's corners carried √2 μ λ_n
+// (notes/bullet-module.md, "Isotropic friction"). Everything else is Bullet's own
+// solveSingleIteration (the non-interleaved order, no randomisation: the modes World uses);
+// other solver modes fall back to it unchanged.
 class DiskFrictionSolver : public btSequentialImpulseConstraintSolver {
  public:
   bool disk = false;

@@ -354,28 +354,13 @@ class Solver {
     return id;
   }
 
-  void census(const State& s, int& open, int& sliding) const {
-    open = sliding = 0;
-    for (size_t k = 0; k < m_.pts.size(); ++k) {
-      const ContactPoint& c = m_.pts[k];
-      const Eigen::Vector3d d = relative(c, s.x);
-      const double fn = c.kn * std::max(-(gap_scale_ * c.gap0 + c.n.dot(d)), 0.0);
-      if (fn <= 0) {
-        ++open;
-        continue;
-      }
-      const Eigen::Vector2d z(c.t1.dot(d) - s.slip[k].x(), c.t2.dot(d) - s.slip[k].y());
-      sliding += c.kt * z.norm() >= m_.mu * fn * (1 - 1e-6);
-    }
-  }
-
   // The contact forces of state s summed per interface (forces on block a). At a converged state
   // the slips are updated, so k_t |z| <= μ f_n up to the fixed point's tolerance; the clamp makes
   // the friction force Coulomb's exactly.
   std::vector<ContactInterfaceForce> interface_forces(const State& s, const std::vector<Interface>& ifs) const {
     std::vector<ContactInterfaceForce> out(ifs.size());
-    std::vector<double> moment_n(ifs.size(), 0.0);
-    std::vector<Eigen::Vector3d> moment_p(ifs.size(), Eigen::Vector3d::Zero());
+    std::vector<double> normal_sum(ifs.size(), 0.0);                                      // Σ f_n
+    std::vector<Eigen::Vector3d> pressure_moment(ifs.size(), Eigen::Vector3d::Zero());  // Σ f_n p
     std::vector<int> loaded(ifs.size(), 0);
     for (size_t k = 0; k < m_.pts.size(); ++k) {
       const ContactPoint& c = m_.pts[k];
@@ -394,15 +379,15 @@ class Solver {
       Eigen::Vector3d f = fn * c.n;
       if (r > 0) f -= ft * (z.x() * c.t1 + z.y() * c.t2) / r;
       F.resultant += f;
-      moment_n[size_t(c.iface)] += fn;
-      moment_p[size_t(c.iface)] += fn * c.p;
+      normal_sum[size_t(c.iface)] += fn;
+      pressure_moment[size_t(c.iface)] += fn * c.p;
     }
     for (size_t i = 0; i < ifs.size(); ++i) {
       ContactInterfaceForce& F = out[i];
       const Interface& I = ifs[i];
       F.normal_N = F.resultant.dot(I.normal);
       F.shear_N = (F.resultant - F.normal_N * I.normal).norm();
-      F.centre_of_pressure = moment_n[i] > 0 ? Eigen::Vector3d(moment_p[i] / moment_n[i]) : I.centroid;
+      F.centre_of_pressure = normal_sum[i] > 0 ? Eigen::Vector3d(pressure_moment[i] / normal_sum[i]) : I.centroid;
       F.eccentricity = I.area > 0 ? (F.centre_of_pressure - I.centroid).norm() / std::sqrt(I.area) : 0.0;
       F.hinge = loaded[i] > 0 && F.open_points > 0;
       F.sliding = loaded[i] > 0 && F.sliding_points == loaded[i];
@@ -568,8 +553,12 @@ ContactResult solve_contact(const gen::BlockAssembly& as, const std::vector<Inte
   res.first_moving = S.most_moving(res.stands ? st.x : end.motion, 8);
   res.max_displacement_m = S.max_displacement(st.x);
   res.max_displacement_rel = res.max_displacement_m / m.L;
-  S.census(st, res.open_contacts, res.sliding_contacts);
-  if (end.failed == Solver::Outcome::Converged || g.reached > 0) res.forces = S.interface_forces(st, ifs);
+  {
+    // the census of the last converged state comes from its per-interface forces
+    std::vector<ContactInterfaceForce> forces = S.interface_forces(st, ifs);
+    for (const auto& F : forces) res.open_contacts += F.open_points, res.sliding_contacts += F.sliding_points;
+    if (end.failed == Solver::Outcome::Converged || g.reached > 0) res.forces = std::move(forces);
+  }
   res.load_status = "not_run";
   if (res.stands && pattern != LoadPattern::None) {
     // λ from 1/64 W (or 1/64 of each weight), to a relative precision of 2^-bisections
